@@ -71,8 +71,9 @@ larc_controller:
       k_d: [2.5, 8.0, 7.5]          # [N s/m, N m s/rad, N m s/rad]
       delta: 0.05                   # [m/s, rad/s] boundary layer of the robust term
       gamma_p: 0.5                  # [N/m, N m/rad] adaptation gain of the bound estimate
-      h_initial: [2.0, 0.025, 0.025]  # [N, N m, N m] designer bound: RC fixed, ARC h_hat(0)
-      # [N, N m, N m] cap of h_hat; k_d + h_max / delta must stay below 2 m / control_period
+      h_initial: [2.0, 0.025, 0.025]  # [N, N m, N m] ARC's h_hat(0)
+      # [N, N m, N m] known bound h of eq. (14): RC's fixed bound, the cap of ARC's h_hat;
+      # k_d + h_max / delta must stay below 2 m / control_period
       # (903, 10.1, 10.1): pitch and yaw have little room left by the seed's K_D.
       h_max: [8.0, 0.05, 0.05]
 

@@ -31,8 +31,8 @@ ffc_los_guidance:
       k_x: 0.6                       # seed K_p = diag(0.6, 0.6, 1.0)
       k_y: 0.6
       k_z: 1.0
-      k_theta: 1.0                   # [1/s]
-      k_psi: 1.0                     # [1/s]
+      k_theta: 5.0                   # [1/s] the seed gives none; see GuidanceGains
+      k_psi: 5.0                     # [1/s]
       lookahead_y: 2.0               # [m] Delta_y
       lookahead_z: 2.0               # [m] Delta_z
       u_min: 0.0                     # [m/s]
@@ -40,6 +40,6 @@ ffc_los_guidance:
       q_max: 0.5                     # [rad/s]
       r_max: 0.5                     # [rad/s]
       min_course_speed: 0.2          # [m/s]
-      filter_frequency: 10.0         # [rad/s]
+      filter_frequency: 30.0         # [rad/s]
     profile: ''                      # ILC feedforward profile; empty: none (ARC)
     max_reference_age: 0.2           # [s]

@@ -14,7 +14,7 @@ import time
 
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial, Trial
-from ilc_learner.update import DEFAULT_LEAD_S, next_feedforward, Q_FILTERS, QFilter
+from ilc_learner.update import DEFAULT_GAIN, DEFAULT_LEAD_S, next_feedforward, Q_FILTERS, QFilter
 from larc_common.files import OutputExistsError
 from larc_common.params import load_parameters, ParameterError
 from larc_guidance.config import build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
@@ -114,8 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--config', type=Path, default=None,
                         help='guidance parameter file the trial was flown with (for the '
                              "route); default: the seed's route")
-    parser.add_argument('--gain', type=float, default=0.35,
-                        help='learning gain L_s of eq. (4)')
+    parser.add_argument('--gain', type=float, default=DEFAULT_GAIN,
+                        help='learning gain L_s of eq. (4) (the seed prints 0.35; see '
+                             'ilc_learner.update)')
     parser.add_argument('--lead', type=float, default=DEFAULT_LEAD_S,
                         help='phase lead of the learning function L(s) = L_s e^(s lead) [s]; '
                              '0 is the plain P-type law of eq. (4)')

@@ -5,17 +5,27 @@ Offline, between trials::
     eta_ILC,j+1(t) = Q[ eta_ILC,j(t) + L_s e_j(t + lead) ]
 
 with ``e_j`` the raw Serret-Frenet error of trial j (guidance adds ``eta_ILC`` to the error,
-see :mod:`larc_guidance.ffc_los`) and ``L_s = 0.35``. The learning function is
-``L(s) = L_s e^(s lead)``, a phase-lead learning law (Bristow et al. 2006, Sec. "Design"):
-the guidance loop answers a feedforward offset with a delay (the LOS look-ahead of
-``Delta / U_d`` = 1.5 s for the seed's route, shortened by the cross-track terms and by the
-feedforward's own slope in the LOS rates), and without the lead the learned correction
-arrives late and amplifies the 0.5-2 rad/s components of the error instead of cancelling
-them. Measured on the seed's scenario (ARC, one iteration, L_s = 0.35; reduction of total
-MAE / MSE against iteration 0, negative = worse): lead 0 s -14 % / -29 % (learning makes
-it worse); 0.5 s 17 % / 31 %; 0.75 s 32 % / 53 %; 0.9 s 37.6 % / 60.6 %; 1.0 s 39.2 % /
-62.3 %; 1.05 s 39.3 % / 62.3 %; 1.1 s 39.0 % / 61.5 %; 1.2 s 36.9 % / 58.5 %; 1.5 s 22 % /
-37 %; 2.0 s -9 % / -20 %. The default, 1.0 s, sits on that optimum. The seed prints
+see :mod:`larc_guidance.ffc_los`). The learning function is ``L(s) = L_s e^(s lead)``, a
+phase-lead learning law (Bristow et al. 2006, Sec. "Design"): the guidance loop answers a
+feedforward offset with a delay (the LOS look-ahead of ``Delta / U_d`` = 1.5 s for the seed's
+route, shortened by the cross-track terms and by the feedforward's own slope in the LOS
+rates), and without the lead the learned correction arrives late and amplifies the 0.5-2
+rad/s components of the error instead of cancelling them.
+
+Gain and lead (defaults ``L_s`` = 0.7, lead 0.75 s). At low frequency the loop answers an
+offset one to one (``e_raw -> -eta``), so one iteration leaves ``1 - L_s`` of a slow
+repeatable error; the seed's ``L_s`` = 0.35 would remove 35 % of it. The disturbance-driven
+error of the seed scenario sits at 0.5-2 rad/s, where the closed loop passes the feedforward
+with about half that gain, and there ``L_s`` = 0.35 removes only 20 %. Measured on the seed's
+scenario (ARC, 30 % model error, one iteration; reduction of total MAE / MSE against
+iteration 0, negative = worse): with ``L_s`` = 0.7, lead 0 s 15.1 % / 26.4 %; 0.25 s
+27.7 % / 46.5 %; 0.5 s 36.8 % / 58.9 %; 0.6 s 38.5 % / 61.1 %; 0.75 s 38.8 % / 61.3 %;
+0.9 s 36.4 % / 58.0 %; 1.0 s 33.5 % / 54.1 %; 1.5 s 12.6 % / 21.0 %. At lead 0.75 s,
+``L_s`` = 0.35 gives 19.9 % / 35.1 % and ``L_s`` = 1.0 53.0 % / 76.6 %. Over four iterations
+both 0.7 and 1.0 converge monotonically (total MAE 0.961, 0.588, 0.383, 0.261, 0.186 with
+0.7); 0.7 keeps a margin below the deadbeat 1.0 for the model error of a real vehicle and
+for the non-repeatable part of its error, which each iteration feeds forward with weight
+``L_s`` (``./scripts/campaign.sh --iterations 4 --model-error 0.3 --gain 0.7``). The seed prints
 ``Q eta_j + L_s e_j``, filtering only the old feedforward; filtering the sum is the standard
 robust form (Bristow et al. 2006) and keeps the trial's non-repeatable noise out of the next
 feedforward, which is what the Q-filter is for.
@@ -79,7 +89,8 @@ def learning_grid(duration: float, dt: float) -> np.ndarray:
     return np.linspace(0.0, duration, round(duration / dt) + 1)
 
 
-DEFAULT_LEAD_S = 1.0
+DEFAULT_GAIN = 0.7
+DEFAULT_LEAD_S = 0.75
 
 
 def next_feedforward(trial: Trial, previous: FeedforwardProfile | None, *, duration: float,

@@ -5,7 +5,7 @@ import re
 
 from ilc_learner.cli import main
 from ilc_learner.trial import read_trial
-from ilc_learner.update import QFilter
+from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_guidance.profile import load_profile
 from larc_guidance.trajectory import NetCageSpiral
 import numpy as np
@@ -38,11 +38,12 @@ def test_first_iteration_learns_the_gain_times_the_error(tmp_path: Path, config_
     profile = load_profile(out)
     assert profile.metadata.iteration == 1
     assert profile.metadata.trajectory_id == SHORT.trajectory_id
-    assert profile.metadata.learning_gain == 0.35
+    assert profile.metadata.learning_gain == DEFAULT_GAIN
     assert profile.metadata.q_filter['kind'] == 'unity'
     assert profile.metadata.metrics['path_mae_cross'] == pytest.approx(0.1)
     # Unit DC gain, so a constant error is learned as L_s e.
-    assert profile.offset_at(15.0) == pytest.approx((0.0, 0.035, -0.0175), abs=1e-9)
+    assert profile.offset_at(15.0) == pytest.approx(
+        (0.0, DEFAULT_GAIN * 0.1, -DEFAULT_GAIN * 0.05), abs=1e-9)
     assert profile.times[-1] == pytest.approx(SHORT.duration)
 
 
@@ -52,13 +53,15 @@ def test_second_iteration_adds_to_the_previous_profile(tmp_path: Path,
     main([str(bags.write(tmp_path / 'b0')), '--out', str(first), '--config',
           str(config_file)])
     previous = load_profile(first)
-    bag = bags.write(tmp_path / 'b1', offset=(0.0, 0.065, -0.0325),
-                          feedforward=previous.offset_at)
+    remaining = 0.1 * (1.0 - DEFAULT_GAIN)
+    bag = bags.write(tmp_path / 'b1', offset=(0.0, remaining, -remaining / 2.0),
+                     feedforward=previous.offset_at)
     assert main([str(bag), '--out', str(second), '--previous', str(first), '--config',
                  str(config_file)]) == 0
     profile = load_profile(second)
     assert profile.metadata.iteration == 2
-    assert profile.offset_at(15.0)[1] == pytest.approx(0.035 + 0.35 * 0.065, abs=1e-9)
+    assert profile.offset_at(15.0)[1] == pytest.approx(
+        DEFAULT_GAIN * 0.1 + DEFAULT_GAIN * remaining, abs=1e-9)
 
 
 def test_seed_q_filter_as_printed_decays_the_learned_term(tmp_path: Path) -> None:
@@ -158,4 +161,4 @@ def test_phase_lead_reads_the_error_ahead(tmp_path: Path, config_file: Path, bag
     profile = load_profile(out)
     assert profile.metadata.learning_lead == 2.0
     assert profile.offset_at(12.5)[1] == pytest.approx(0.0, abs=1e-3)
-    assert profile.offset_at(13.5)[1] == pytest.approx(0.035, abs=1e-3)
+    assert profile.offset_at(13.5)[1] == pytest.approx(DEFAULT_GAIN * 0.1, abs=1e-3)

@@ -21,7 +21,7 @@ from auv_sim_node.plant import PlantError
 from ilc_learner.cli import learn, LearnError
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial
-from ilc_learner.update import QFilter
+from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.embedded import run_trial, TrialResult, TrialSettings
 from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_common.files import OutputExistsError
@@ -165,7 +165,7 @@ def campaign_main(argv: list[str] | None = None) -> int:
     parser.add_argument('--from-bag', type=Path, default=None,
                         help='start by learning from this recorded trial (real or simulated) '
                              'instead of flying iteration 0')
-    parser.add_argument('--gain', type=float, default=0.35, help='learning gain L_s')
+    parser.add_argument('--gain', type=float, default=DEFAULT_GAIN, help='learning gain L_s')
     parser.add_argument('--q-filter', choices=('unity', 'seed'), default='unity',
                         help='Q-filter of the learner')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
@@ -253,7 +253,7 @@ def compare_main(argv: list[str] | None = None) -> int:
         if 'LARC' in chosen:
             profile.parent.mkdir(parents=True, exist_ok=True)
             learn(bags['ARC'], profile, previous_path=None,
-                  config=args.config_dir / 'larc_guidance.yaml', gain=0.35,
+                  config=args.config_dir / 'larc_guidance.yaml', gain=DEFAULT_GAIN,
                   q_filter=QFilter('unity'), dt=0.01, force=args.force)
             results['LARC'] = _run(args, 'LARC', 'larc', profile, bags['LARC'])
         for name in results:

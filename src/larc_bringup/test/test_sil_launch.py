@@ -20,7 +20,7 @@ pytest.importorskip('launch_testing', reason=REASON)
 from ament_index_python.packages import get_package_share_directory  # noqa: E402
 from ilc_learner.cli import learn  # noqa: E402
 from ilc_learner.trial import read_trial  # noqa: E402
-from ilc_learner.update import QFilter  # noqa: E402
+from ilc_learner.update import DEFAULT_GAIN, QFilter  # noqa: E402
 import launch  # noqa: E402
 from launch.launch_description_sources import PythonLaunchDescriptionSource  # noqa: E402
 import launch_testing.actions  # noqa: E402
@@ -76,6 +76,6 @@ class TestAfterShutdown(unittest.TestCase):
         self.assertGreater(trial.t[-1], 59.9)
         self.assertLess(abs(trial.path_error).max(), 2.0)
         learn(BAG, WORK / 'k1.profile.csv', previous_path=None,
-              config=WORK / 'larc_guidance.yaml', gain=0.35, q_filter=QFilter('unity'),
+              config=WORK / 'larc_guidance.yaml', gain=DEFAULT_GAIN, q_filter=QFilter('unity'),
               dt=0.01, force=False)
         self.assertTrue((WORK / 'k1.profile.csv').is_file())

@@ -30,8 +30,14 @@ uncertainty. Inside the boundary layer ``tau_s2`` is a linear gain ``h_hat / del
 ``K_D``; the configuration refuses ``K_D + h_max / delta`` at or above the sampled-data limit
 ``2 m_ii / dt`` (:func:`sampled_data_gain_limit`).
 
-RC is the same law with ``Theta_hat = Theta_nominal`` and ``h_hat = h(0)`` fixed, the
-designer's bound that ARC starts from: no identification, no adaptive tuning (seed Sec. 4).
+RC is the same law with ``Theta_hat = Theta_nominal`` and ``h_hat = h_max`` fixed: no
+identification, no adaptive tuning (seed Sec. 4). ``h_max`` is the known bound ``h`` of the
+lumped uncertainty in eq. (14), which a fixed-parameter robust design must cover (Yao's
+deterministic robust control); ARC starts lower, at ``h_initial``, and adapts ``h_hat``
+within ``[0, h_max]``. Holding RC at ``h_initial`` instead (an earlier choice: "the same
+starting knowledge") leaves it a quarter of the surge robust gain, and on the seed scenario
+its along-track error is then ten times ARC's instead of 1.3 times (test_laws.py and
+test/test_system.py).
 ARC identifies Theta with :class:`~larc_dynamics_ctrl.identification.ParameterEstimator`
 (an indirect, estimation-based ARC: the projection keeps Theta_hat bounded and the robust
 term makes the loop ISS whatever the estimate, Sec. 3.3).
@@ -118,10 +124,10 @@ class RobustSettings:
         Adaptation gain of the bound estimate of eq. (14a) [N/m in surge, N m/rad in
         pitch and yaw].
     h_initial
-        The designer's bound ``h`` of eq. (14) per channel [N, N m, N m]: RC's fixed bound
-        and ARC's ``h_hat(0)``.
+        ARC's ``h_hat(0)`` per channel [N, N m, N m].
     h_max
-        Upper bound of ``h_hat`` per channel [N, N m, N m].
+        The known bound ``h`` of eq. (14) per channel [N, N m, N m]: the cap of ARC's
+        ``h_hat`` and RC's fixed bound.
     """
 
     k_d: Vector3 = (2.5, 8.0, 7.5)
@@ -177,10 +183,10 @@ class AdaptiveRobustLaw:
         self.reset()
 
     def reset(self) -> None:
-        """Return to the nominal model, ``P(0)`` and ``h_hat(0)``."""
+        """Return to the nominal model, ``P(0)`` and ``h_hat(0)`` (RC: ``h_max``)."""
         if self.estimator is not None:
             self.estimator.reset()
-        self._h = self.robust.h_initial
+        self._h = self.robust.h_initial if self.adaptive else self.robust.h_max
         self._tau: Vector3 = (0.0, 0.0, 0.0)
         self._e_sat: Vector3 = (0.0, 0.0, 0.0)
         self._dt = 0.0

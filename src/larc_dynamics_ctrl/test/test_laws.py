@@ -36,7 +36,7 @@ def test_exact_model_leaves_the_error_dynamics_of_eq_18(sim) -> None:
                                               setpoint_rate, strict=True)):
         e = x - x_d
         robust = RobustSettings()
-        expected = -robust.k_d[i] * e - robust.h_initial[i] * max(-1.0, min(1.0, e / 0.05))
+        expected = -robust.k_d[i] * e - robust.h_max[i] * max(-1.0, min(1.0, e / 0.05))
         assert m * (nu_dot[i] - rate) == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
@@ -50,7 +50,7 @@ def test_robust_term_is_continuous_and_bounded_by_h(sim) -> None:
         e = k * 0.0005  # -0.2 .. 0.2 m/s, across the boundary layer at +-0.05
         tau = law.compute(0.0, *STATE, u - e, q, r, 0.0, 0.0, 0.0)
         values.append(tau[0] - base[0])
-    h = robust.h_initial[0]
+    h = robust.h_max[0]
     assert max(abs(x) for x in values) == pytest.approx(h)
     # Lipschitz with constant h / delta: no jump anywhere (no chattering).
     steps = [abs(b - a) for a, b in itertools.pairwise(values)]
@@ -84,7 +84,7 @@ def test_rc_keeps_its_nominal_model_and_bound(sim) -> None:
     for k in range(100):
         law.compute(0.01, theta, u + 0.01 * k, v, w, q, r, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         law.applied(5.0, 0.1, -0.1, False, False, False)
-    assert law.estimates() == sim.TRUE_THETA + RobustSettings().h_initial
+    assert law.estimates() == sim.TRUE_THETA + RobustSettings().h_max
     assert law.estimator is None
 
 

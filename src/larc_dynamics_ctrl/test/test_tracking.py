@@ -8,31 +8,33 @@ errors measured after 20 s. The nominal model has couplings 30 % high and dampin
 import math
 
 from larc_dynamics_ctrl.controller import WARN
+from larc_dynamics_ctrl.laws import RobustSettings
 import pytest
 
 
 def test_arc_tracks_better_than_rc_with_a_30_percent_model_error(flights) -> None:
-    # Without disturbance, RC's error is the model error over the feedback stiffness
-    # (|Phi Theta_tilde| / K_D, e.g. 0.3 d_uu u^2 / K_D ~ 0.7 m/s before the robust term
-    # takes its share), while ARC identifies the model. Measured: ARC (0.0000, 0.0000,
-    # 0.0000), RC (0.041, 0.0030, 0.0088) m/s, rad/s RMS.
+    # Without disturbance, RC's error is the model error over the feedback stiffness (see
+    # below), while ARC identifies the model. Measured: ARC (0.0000, 0.0000, 0.0000),
+    # RC (0.0112, 0.0029, 0.0087) m/s, rad/s RMS.
     arc, rc = flights['arc', False].rms(), flights['rc', False].rms()
     for channel in range(3):
         assert arc[channel] < 0.1 * rc[channel], (arc, rc)
-    assert rc[0] > 0.02
+    assert rc[0] > 0.005
 
 
 def test_rc_error_is_the_model_error_over_the_feedback_stiffness(flights, sim) -> None:
     # Quasi-static balance in surge: the damping RC does not compensate, 0.3 (d_u u +
-    # d_uu u^2) = 2.25 N at the top speed of the command, 1.5 m/s, is held by
-    # K_D e + h sat(e / delta) with K_D = 2.5 N s/m and h = 2 N: beyond the boundary layer,
-    # e = (2.25 - 2.0) / 2.5 = 0.1 m/s at most. Measured: 0.049 m/s, where the vehicle
-    # runs 0.05 m/s slow and the unbalanced damping is 2.1 N.
+    # d_uu u^2) = 2.25 N at the top speed of the command, 1.5 m/s, is less than RC's fixed
+    # bound h = h_max = 8 N, so it is held inside the boundary layer, where the robust term
+    # is the linear gain h / delta: e = 2.25 / (K_D + h / delta) = 2.25 / 162.5 = 0.0138 m/s
+    # at most. Measured: 0.0136 m/s.
     truth = sim.TRUTH
     residual = 0.3 * (truth.d_u * 1.5 + truth.d_uu * 1.5 ** 2)
-    assert residual > 2.0 + 2.5 * 0.05
+    robust = RobustSettings()
+    assert residual < robust.h_max[0]
+    bound = residual / (robust.k_d[0] + robust.h_max[0] / robust.delta)
     worst = flights['rc', False].max_abs()[0]
-    assert 0.04 < worst <= (residual - 2.0) / 2.5
+    assert 0.8 * bound < worst <= bound
 
 
 @pytest.mark.parametrize('kind', ['arc', 'rc', 'pid'])
@@ -54,13 +56,17 @@ def test_every_controller_stays_bounded_under_the_seed_disturbance(flights, kind
                for x in (out.command.tau1, out.command.tau2, out.command.tau3))
 
 
-def test_arc_beats_rc_under_the_seed_disturbance(flights) -> None:
+def test_arc_beats_rc_under_the_seed_disturbance_where_their_bounds_match(flights) -> None:
     # The RLS with a 0.5 s memory cannot find the physical coefficients while the seed's
     # disturbance acts (its estimates sit on their bounds), but the P-weighted projection
-    # keeps them consistent and the compensation still takes part of the load.
-    # Measured: ARC (0.019, 0.039, 0.033), RC (0.129, 0.045, 0.043).
+    # keeps them consistent and the compensation still takes part of the load: in pitch and
+    # yaw, where ARC's h_hat reaches RC's bound, ARC wins. In surge RC holds its fixed
+    # bound h_max = 8 N, four times the h_hat ARC starts from, and the stiffer boundary
+    # layer (K_D + h / delta = 162.5 N s/m) beats ARC's adaptation there. Measured: ARC
+    # (0.0196, 0.038, 0.033), RC (0.0131, 0.043, 0.041).
     arc, rc = flights['arc', True].rms(), flights['rc', True].rms()
-    assert all(a < r for a, r in zip(arc, rc, strict=True)), (arc, rc)
+    assert arc[1] < rc[1] and arc[2] < rc[2], (arc, rc)
+    assert rc[0] < arc[0], (arc, rc)
 
 
 def test_pid_integral_action_removes_the_steady_error(flights) -> None:

@@ -90,8 +90,15 @@ class GuidanceGains:
         Position error gains [1/s, rad/(s m), rad/(s m)]: the seed's
         ``K_p = diag(0.6, 0.6, 1.0)``.
     k_theta, k_psi
-        Flight-path and course error gains [1/s]; 1.0 puts the attitude loop a decade below
-        the rate loop of the controller (``K_D / m55`` ~ 160 rad/s).
+        Flight-path and course error gains [1/s]. The seed gives none; 5.0 separates the
+        time scales of the cascade: the LOS convergence ``U_d / Delta`` = 0.68 1/s, the
+        attitude loop at 5 1/s, the command filter at 30 rad/s and the rate loop of the
+        controller (``K_D / m55`` ~ 160 rad/s), each a factor 5-7 above the one before.
+        The angle of attack and sideslip that the seed's heave and sway disturbances cause
+        (0.9-2 rad/s) then fall inside the attitude loop's bandwidth. With 1.0 the attitude
+        loop sits only 1.5x above the LOS loop and lets them through: on the seed scenario
+        (ARC, 30 % model error) the total MAE of Table 3 is 4.43 with 1.0 and 0.96 with 5.0
+        (``test/test_system.py`` keeps the ratio).
     lookahead_y, lookahead_z
         LOS look-ahead distances ``Delta_y``, ``Delta_z`` [m]: 2.0 m, five hull lengths,
         about 1.5 s of travel at the route speed.
@@ -102,14 +109,15 @@ class GuidanceGains:
     min_course_speed
         Below this speed [m/s] heading and pitch replace the velocity direction.
     filter_frequency
-        Natural frequency of the command filter [rad/s].
+        Natural frequency of the command filter [rad/s]: 30 rad/s, six times the attitude
+        gains (so its lag does not eat their phase margin) and five times below the rate loop.
     """
 
     k_x: float = 0.6
     k_y: float = 0.6
     k_z: float = 1.0
-    k_theta: float = 1.0
-    k_psi: float = 1.0
+    k_theta: float = 5.0
+    k_psi: float = 5.0
     lookahead_y: float = 2.0
     lookahead_z: float = 2.0
     u_min: float = 0.0
@@ -117,7 +125,7 @@ class GuidanceGains:
     q_max: float = 0.5
     r_max: float = 0.5
     min_course_speed: float = 0.2
-    filter_frequency: float = 10.0
+    filter_frequency: float = 30.0
 
     def __post_init__(self) -> None:
         for name in ('k_x', 'k_y', 'k_z', 'k_theta', 'k_psi', 'u_min'):

@@ -64,21 +64,21 @@ def test_attitude_errors_are_the_velocity_direction_against_the_path_angles() ->
 
 
 def test_los_angles_and_commands_match_the_hand_computation() -> None:
-    # Straight path north at 1 m/s; the vehicle is 0.2 m to starboard, 0.1 m below and
+    # Straight path north at 1 m/s; the vehicle is 0.1 m to starboard, 0.1 m below and
     # 0.2 m ahead, heading north level at 1 m/s (commands stay inside their limits).
     g = GAINS
-    state = VehicleState(t=0.0, eta=(0.2, 0.2, 5.1, 0.0, 0.0), nu=(1.0, 0.0, 0.0, 0.0, 0.0))
+    state = VehicleState(t=0.0, eta=(0.2, 0.1, 5.1, 0.0, 0.0), nu=(1.0, 0.0, 0.0, 0.0, 0.0))
     command, out = FfcLosGuidance(g, 'x').raw_command(state, straight_north(0.0))
-    psi_los, theta_los = math.atan(-0.2 / 2.0), math.atan(0.1 / 2.0)
+    psi_los, theta_los = math.atan(-0.1 / 2.0), math.atan(0.1 / 2.0)
     assert (out.psi_los, out.theta_los) == pytest.approx((psi_los, theta_los))
     # The velocity points along the path: psi_rel = theta_rel = 0 and e' = (0, 0, 0).
     u_d = (1.0 - 0.6 * 0.2) / (math.cos(psi_los) * math.cos(theta_los))
-    q_d = -1.0 * (0.0 - theta_los) + 1.0 * 0.1
-    r_d = -1.0 * (0.0 - psi_los) - 0.6 * 0.2
+    q_d = -g.k_theta * (0.0 - theta_los) + 1.0 * 0.1
+    r_d = -g.k_psi * (0.0 - psi_los) - 0.6 * 0.1
     assert abs(q_d) < g.q_max and abs(r_d) < g.r_max
     assert command == pytest.approx((u_d, q_d, r_d))
     assert q_d > 0.0 and r_d < 0.0  # below and to starboard: pitch up, turn to port
-    assert out.path_error == pytest.approx((0.2, 0.2, 0.1))
+    assert out.path_error == pytest.approx((0.2, 0.1, 0.1))
     # Far off, the commands saturate at the rate limits.
     far = VehicleState(t=0.0, eta=(0.0, 5.0, 8.0, 0.0, 0.0), nu=(1.0, 0.0, 0.0, 0.0, 0.0))
     command, _ = FfcLosGuidance(g, 'x').raw_command(far, straight_north(0.0))
@@ -86,12 +86,13 @@ def test_los_angles_and_commands_match_the_hand_computation() -> None:
 
 
 def test_los_rates_come_from_the_error_kinematics() -> None:
-    # Heading 0.2 rad to starboard of a straight path: y'_e grows at U sin(0.2), so
+    # Heading 0.05 rad to starboard of a straight path: y'_e grows at U sin(0.05), so
     # psi_los' = -Delta y'_e' / (Delta^2 + y'_e^2) enters r_d.
-    state = VehicleState(t=0.0, eta=(0.0, 0.0, 5.0, 0.0, 0.2), nu=(1.0, 0.0, 0.0, 0.0, 0.0))
+    state = VehicleState(t=0.0, eta=(0.0, 0.0, 5.0, 0.0, 0.05), nu=(1.0, 0.0, 0.0, 0.0, 0.0))
     command, _ = FfcLosGuidance(GAINS, 'x').raw_command(state, straight_north(0.0))
-    psi_los_rate = -2.0 * math.sin(0.2) / 4.0
-    assert command[2] == pytest.approx(psi_los_rate - 1.0 * 0.2)
+    psi_los_rate = -2.0 * math.sin(0.05) / 4.0
+    assert abs(command[2]) < GAINS.r_max
+    assert command[2] == pytest.approx(psi_los_rate - GAINS.k_psi * 0.05)
 
 
 def _fly(guidance: FfcLosGuidance, trajectory, seconds: float, start_offset=(0.0, 0.0, 0.0),
@@ -157,10 +158,10 @@ def test_feedforward_sign_makes_learning_reduce_the_error() -> None:
     # update of eq. (4) with Q = 1, eta_1 = L_s e_0, must shrink it by the factor (1 - L_s).
     trajectory = SEED
     first = _fly(FfcLosGuidance(GAINS, trajectory.trajectory_id), trajectory, 200.0,
-                 yaw_rate_bias=0.02)
+                 yaw_rate_bias=0.1)
     profile = _profile(first, 0.35, trajectory.trajectory_id)
     second = _fly(FfcLosGuidance(GAINS, trajectory.trajectory_id, profile), trajectory, 200.0,
-                  yaw_rate_bias=0.02)
+                  yaw_rate_bias=0.1)
     window = first[:, 0] > 100.0
     before = np.mean(np.abs(first[window, 2]))
     after = np.mean(np.abs(second[window, 2]))
