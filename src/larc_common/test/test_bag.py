@@ -71,3 +71,32 @@ def test_existing_bag_is_kept_and_failed_recording_leaves_nothing(tmp_path: Path
             bag.write(topics.CLOCK, cv.clock_msg(bag.types, 0.0), 0)
             raise RuntimeError('simulated failure')
     assert sorted(p.name for p in tmp_path.iterdir()) == ['trial']
+
+
+def test_packed_mcap_storage_writes_what_the_stock_writer_writes(tmp_path: Path) -> None:
+    # Several chunks (1 MiB each), three channels, payloads of varying length and a
+    # timestamp that goes back: the packed writer must give the stock file byte for byte.
+    from larc_common.bag import _FastMcapStorage, _Writer, jazzy_typestore
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    typestore = jazzy_typestore()
+
+    def record(writer_class: type, path: Path) -> bytes:
+        path.parent.mkdir()
+        writer = writer_class(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        writer.open()
+        connections = [writer.add_connection(f'/t{i}', 'std_msgs/msg/String',
+                                             typestore=typestore) for i in range(3)]
+        for k in range(40000):
+            stamp = 10**9 + 10_000_000 * k - (15_000_000 if k % 997 == 0 else 0)
+            payload = bytes((k + j) % 251 for j in range(20 + k % 61))
+            writer.write(connections[k % 3], stamp, payload)
+        writer.close()
+        return (path / f'{path.name}.mcap').read_bytes()
+
+    # The same bag name in both: the file embeds its own metadata, which names it.
+    packed = record(_Writer, tmp_path / 'packed' / 'bag')
+    stock = record(Writer, tmp_path / 'stock' / 'bag')
+    assert _Writer.STORAGE_PLUGINS[StoragePlugin.MCAP] is _FastMcapStorage
+    assert len(stock) > 3 * 2**20  # several chunks
+    assert packed == stock
