@@ -1,17 +1,19 @@
 """ROS 2 node of the dynamic controller: thin adapter over larc_dynamics_ctrl's cores.
 
-It steps the controller when the ``auv/velocity_setpoint`` computed from the newest
-``auv/odometry`` arrives (same stamp), with the ``auv/acceleration_setpoint`` that guidance
-publishes just before it, and publishes ``auv/wrench_command`` stamped with that odometry's
-stamp, the parameter estimates (every ``estimates_period``, ARC and RC only) and
-``/diagnostics`` (on every change of the status and every ``diagnostics_period``).
+It steps the controller once per ``auv/odometry`` message, with the ``auv/velocity_setpoint``
+and ``auv/acceleration_setpoint`` guidance computed from that odometry (same stamp; the rule
+for every arrival order, a missing acceleration and a late setpoint is
+:class:`~larc_dynamics_ctrl.lockstep.StepGate`), and publishes ``auv/wrench_command`` with
+that odometry's stamp copied exactly, the parameter estimates (every ``estimates_period``,
+ARC and RC only) and ``/diagnostics`` (on every change of the status and every
+``diagnostics_period``).
 
-Stepping on the matching setpoint keeps the loop in the simulator's lockstep, as the embedded
-runner does: stepping on the odometry itself would act on the previous step's setpoint, and
-a one-step delay is more than the pitch and yaw loops (``K_D`` at 79 % of the sampled-data
-limit ``2 m / dt``) can afford. A watchdog timer on the node's clock (sim time under
-``use_sim_time``) steps the controller when no step happened for ``stale_timeout``, so the
-vehicle gets a zero wrench when odometry or guidance stops instead of holding the last
+Stepping on the matching setpoints keeps the loop in the simulator's lockstep, as the
+embedded runner does: stepping on the odometry itself would act on the previous step's
+setpoint, and a one-step delay is more than the pitch and yaw loops (``K_D`` at 79 % of the
+sampled-data limit ``2 m / dt``) can afford. A watchdog timer on the node's clock (sim time
+under ``use_sim_time``) steps the controller when no step happened for ``stale_timeout``, so
+the vehicle gets a zero wrench when odometry or guidance stops instead of holding the last
 command. Message stamps and the node clock must share a time base (``use_sim_time`` with the
 simulator, the ROS clock on a vehicle): otherwise every input looks stale and the command
 stays zero, with the ages in the diagnostics.
@@ -28,6 +30,7 @@ from larc_common import topics
 from larc_common.rclpy_adapters import declare_parameters, qos_profile, run_node
 from larc_dynamics_ctrl.config import controller_from_config, ControllerConfig, NODE_NAME, SCHEMA
 from larc_dynamics_ctrl.controller import ControlOutput, Decimator, DiagnosticThrottle
+from larc_dynamics_ctrl.lockstep import StepGate
 from larc_dynamics_ctrl.messages import diagnostics_msg, estimates_msg
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -48,7 +51,9 @@ class ControllerNode(Node):
         self._estimates_gate = Decimator(config.estimates_period)
         self._active = False
         self._resets = 0
-        self._odometry_t = float('nan')
+        self._gate = StepGate()
+        self._late_steps = 0
+        self._held: tuple[int, Any] | None = None  # the controller's odometry: ns, stamp
 
         def pub(spec: topics.TopicSpec, msg_type: type) -> Any:
             return self.create_publisher(msg_type, spec.name, qos_profile(spec.qos))
@@ -57,14 +62,17 @@ class ControllerNode(Node):
         self._estimates_pub = (pub(topics.PARAMETER_ESTIMATES, Float64MultiArray)
                                if self._controller.estimate_names else None)
         self._diagnostics_pub = pub(topics.DIAGNOSTICS, DiagnosticArray)
+        # Subscriptions in the order the executor serves ready messages: odometry, then the
+        # acceleration guidance publishes first, then the velocity setpoint. The gate does
+        # not rely on it; it only saves a wait.
         self.create_subscription(Odometry, topics.ODOMETRY.name, self._on_odometry,
                                  qos_profile(topics.ODOMETRY.qos))
-        self.create_subscription(TwistStamped, topics.VELOCITY_SETPOINT.name,
-                                 self._on_velocity_setpoint,
-                                 qos_profile(topics.VELOCITY_SETPOINT.qos))
         self.create_subscription(AccelStamped, topics.ACCELERATION_SETPOINT.name,
                                  self._on_acceleration_setpoint,
                                  qos_profile(topics.ACCELERATION_SETPOINT.qos))
+        self.create_subscription(TwistStamped, topics.VELOCITY_SETPOINT.name,
+                                 self._on_velocity_setpoint,
+                                 qos_profile(topics.VELOCITY_SETPOINT.qos))
         self._watchdog = self.create_timer(0.5 * config.stale_timeout, self._on_watchdog)
         self.get_logger().info(
             f'{config.controller_type.upper()} velocity control, zero wrench after '
@@ -77,12 +85,21 @@ class ControllerNode(Node):
             self.get_logger().warning(f'ignoring odometry: {exc}',
                                       throttle_duration_sec=_WARN_PERIOD_S)
             return
+        ns = cv.nanoseconds(msg.header.stamp)
+        before, after = self._gate.on_odometry(ns)
+        if before is not None:  # the previous stamp's step, owed without an acceleration
+            self._step()
         controller = self._controller
         controller.set_odometry(state)
-        self._odometry_t = state.t
         if controller.resets != self._resets:
             self._resets = controller.resets
+            self._gate.reset()
+            self._gate.on_odometry(ns)
             self.get_logger().info('odometry time went back: controller reset')
+        if self._gate.odometry_ns == ns:  # not an out-of-order message the gate dropped
+            self._held = (ns, msg.header.stamp)
+        if after is not None:
+            self._step()
 
     def _on_velocity_setpoint(self, msg: TwistStamped) -> None:
         try:
@@ -92,8 +109,8 @@ class ControllerNode(Node):
                                       throttle_duration_sec=_WARN_PERIOD_S)
             return
         self._controller.set_velocity_setpoint(t, u_d, q_d, r_d)
-        if t == self._odometry_t:
-            self._publish(self._controller.step(t))
+        if self._gate.on_velocity(cv.nanoseconds(msg.header.stamp)) is not None:
+            self._step()
 
     def _on_acceleration_setpoint(self, msg: AccelStamped) -> None:
         try:
@@ -103,15 +120,33 @@ class ControllerNode(Node):
                                       throttle_duration_sec=_WARN_PERIOD_S)
             return
         self._controller.set_acceleration_setpoint(t, du_d, dq_d, dr_d)
+        if self._gate.on_acceleration(cv.nanoseconds(msg.header.stamp)) is not None:
+            self._step()
+
+    def _step(self) -> None:
+        """Step at the odometry the controller holds; publish with its stamp, copied."""
+        if self._held is None:
+            return
+        if self._gate.late_steps != self._late_steps:
+            self._late_steps = self._gate.late_steps
+            self.get_logger().warning(
+                f'velocity setpoint arrived after newer odometry ({self._late_steps} steps so '
+                'far): guidance lags the odometry; run it closer to the vehicle',
+                throttle_duration_sec=_WARN_PERIOD_S)
+        ns, stamp = self._held
+        self._publish(self._controller.step(ns * 1e-9), stamp)
 
     def _on_watchdog(self) -> None:
         output = self._controller.watchdog(self.get_clock().now().nanoseconds * 1e-9)
         if output is not None:
-            self._publish(output)
+            self._publish(output, None)
 
-    def _publish(self, output: ControlOutput) -> None:
+    def _publish(self, output: ControlOutput, stamp: Any) -> None:
         types, t = self._types, output.t
-        self._wrench_pub.publish(cv.command_msg(types, t, output.command))
+        command = cv.command_msg(types, t, output.command)
+        if stamp is not None:
+            command.header.stamp = stamp
+        self._wrench_pub.publish(command)
         controller = self._controller
         if self._estimates_pub is not None and self._estimates_gate.due(t):
             self._estimates_pub.publish(estimates_msg(types, controller.estimate_names,

@@ -7,7 +7,7 @@ import pytest
 REASON = 'the node needs rclpy and the ROS 2 Jazzy message packages; run on a Jazzy machine'
 
 
-def test_node_steps_on_odometry_and_publishes_command_estimates_and_diagnostics() -> None:
+def test_node_steps_once_all_inputs_of_a_stamp_are_in_and_publishes_everything() -> None:
     rclpy = pytest.importorskip('rclpy', reason=REASON)
     pytest.importorskip('diagnostic_msgs.msg', reason=REASON)
     from larc_dynamics_ctrl.controller_node import ControllerNode
@@ -20,6 +20,7 @@ def test_node_steps_on_odometry_and_publishes_command_estimates_and_diagnostics(
         for name in ('_wrench_pub', '_estimates_pub', '_diagnostics_pub'):
             getattr(node, name).publish = sent.setdefault(name, []).append
         types = cv.message_types_from_rclpy()
+        # Setpoints before their odometry (DDS does not order topics): the step waits for it.
         node._on_velocity_setpoint(cv.velocity_setpoint_msg(types, 1.0, 1.5, 0.0, 0.1))
         node._on_acceleration_setpoint(cv.acceleration_setpoint_msg(types, 1.0, 0.0, 0.0,
                                                                     0.0))
@@ -39,6 +40,23 @@ def test_node_steps_on_odometry_and_publishes_command_estimates_and_diagnostics(
         assert len(sent['_wrench_pub']) == 2
         assert sent['_wrench_pub'][-1].wrench.force.x == 0.0
         assert sent['_diagnostics_pub'][-1].status[0].level == types.DiagnosticStatus.ERROR
+        # A wall-clock stamp (a vehicle without sim time): matched and copied to the
+        # nanosecond, in the order guidance publishes.
+        stamp = types.Time(sec=1_765_620_000, nanosec=123_456_789)
+        odometry = cv.odometry_msg(types, VehicleState(
+            t=2.0, eta=(0.0, 0.0, 5.0, 0.0, 0.0), nu=(1.35, 0.0, 0.0, 0.0, 0.1)))
+        odometry.header.stamp = stamp
+        acceleration = cv.acceleration_setpoint_msg(types, 2.0, 0.0, 0.0, 0.0)
+        acceleration.header.stamp = stamp
+        velocity = cv.velocity_setpoint_msg(types, 2.0, 1.5, 0.0, 0.1)
+        velocity.header.stamp = stamp
+        node._on_odometry(odometry)
+        node._on_acceleration_setpoint(acceleration)
+        assert len(sent['_wrench_pub']) == 2
+        node._on_velocity_setpoint(velocity)
+        assert len(sent['_wrench_pub']) == 3
+        last = sent['_wrench_pub'][-1].header.stamp
+        assert (last.sec, last.nanosec) == (stamp.sec, stamp.nanosec)
     finally:
         if node is not None:
             node.destroy_node()

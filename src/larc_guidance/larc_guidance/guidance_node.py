@@ -90,17 +90,23 @@ class GuidanceNode(Node):
             return
         out = self._guidance.step(state, reference)
         types, t = self._types, state.t
-        # The acceleration first: the controller steps when the velocity setpoint arrives.
-        self._acceleration_pub.publish(cv.acceleration_setpoint_msg(types, t, out.du_d,
-                                                                    out.dq_d, out.dr_d))
-        self._velocity_pub.publish(cv.velocity_setpoint_msg(types, t, out.u_d, out.q_d,
-                                                            out.r_d))
-        self._feedforward_pub.publish(cv.vector3_msg(types, t, topics.FRAME_PATH,
-                                                     out.feedforward))
-        self._path_error_pub.publish(cv.vector3_msg(types, t, topics.FRAME_PATH,
-                                                    out.path_error))
-        self._attitude_error_pub.publish(cv.vector3_msg(types, t, topics.FRAME_PATH,
-                                                        (0.0, out.theta_e, out.psi_e)))
+        messages = (
+            # The acceleration first: the controller steps once both setpoints are in.
+            (self._acceleration_pub, cv.acceleration_setpoint_msg(types, t, out.du_d,
+                                                                  out.dq_d, out.dr_d)),
+            (self._velocity_pub, cv.velocity_setpoint_msg(types, t, out.u_d, out.q_d,
+                                                          out.r_d)),
+            (self._feedforward_pub, cv.vector3_msg(types, t, topics.FRAME_PATH,
+                                                   out.feedforward)),
+            (self._path_error_pub, cv.vector3_msg(types, t, topics.FRAME_PATH,
+                                                  out.path_error)),
+            (self._attitude_error_pub, cv.vector3_msg(types, t, topics.FRAME_PATH,
+                                                      (0.0, out.theta_e, out.psi_e))))
+        for publisher, message in messages:
+            # The odometry's own stamp, to the nanosecond (float seconds at a wall-clock
+            # epoch would move it): the controller matches its setpoints by it.
+            message.header.stamp = msg.header.stamp
+            publisher.publish(message)
 
 
 def main(args: list[str] | None = None) -> None:

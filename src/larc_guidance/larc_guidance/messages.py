@@ -78,12 +78,17 @@ def sample_from_reference_msg(msg: Any) -> tuple[float, ReferenceSample]:
     Raises
     ------
     larc_common.conversions.FrameError
-        If it is not in ``odom_ned`` or does not hold exactly one point.
+        If it is not in ``odom_ned`` or does not hold exactly one point with one transform,
+        one velocity and one acceleration.
     """
     if msg.header.frame_id != FRAME_ODOM_NED or len(msg.points) != 1:
         raise cv.FrameError(f'reference in frame {msg.header.frame_id!r} with '
                             f'{len(msg.points)} points: expected one point in {FRAME_ODOM_NED!r}')
     point = msg.points[0]
+    counts = (len(point.transforms), len(point.velocities), len(point.accelerations))
+    if counts != (1, 1, 1):
+        raise cv.FrameError(f'reference point with {counts[0]} transforms, {counts[1]} '
+                            f'velocities and {counts[2]} accelerations: expected one of each')
     tr, vel, acc = point.transforms[0], point.velocities[0], point.accelerations[0]
     r, p = tr.rotation, tr.translation
 

@@ -40,6 +40,15 @@ def test_reference_in_another_frame_is_refused() -> None:
         sample_from_reference_msg(msg)
 
 
+@pytest.mark.parametrize('field', ['transforms', 'velocities', 'accelerations'])
+def test_reference_point_without_a_field_is_refused(field: str) -> None:
+    # The message type allows empty lists; guidance must refuse them, not crash on [0].
+    msg = reference_msg(TYPES, 0.0, SEED.sample(1.0))
+    setattr(msg.points[0], field, [])
+    with pytest.raises(cv.FrameError, match='expected one of each'):
+        sample_from_reference_msg(msg)
+
+
 def test_path_covers_the_route_with_trial_time_stamps() -> None:
     msg = roundtrip(path_msg(TYPES, 0.0, SEED, 1.0))
     assert len(msg.poses) == 601
