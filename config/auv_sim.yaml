@@ -12,9 +12,10 @@ auv_sim_node:
     initial_nu: [0.01, 0.0, 0.0, 0.0, 0.0]    # u, v, w [m/s], q, r [rad/s]
     publish_tf: true
     # ROS graph only: hold the clock at t = 0 until the rest of the stack is up, so that the
-    # trial and its bag start at trial time 0 (the SIL launch sets 3 and true).
+    # trial and its bag start at trial time 0 (the SIL launch sets 3, true and 2).
     start_after_subscribers: 0
     start_after_reference: false
+    start_after_reference_subscribers: 0
 
     # Coefficients of seed eq. (3), derived from Table 2 by
     # `python3 -m auv_sim_node.hydrodynamics` (see src/auv_sim_node/doc/vehicle_parameters.md).

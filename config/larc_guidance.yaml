@@ -23,6 +23,7 @@ trajectory_publisher:
     rate: 100.0                      # [Hz] the control rate
     path_resolution: 1.0             # [s] between poses of auv/path
     trial_start: -1.0                # [s] ROS time of trial time 0; negative: first tick
+    start_after_subscribers: 0       # first tick with this many auv/reference subscribers
     exit_when_complete: false        # the SIL launch sets true to end with the route
 
 ffc_los_guidance:

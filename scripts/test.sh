@@ -25,6 +25,8 @@ step 'mypy on the rclpy nodes (rclpy itself is not installed here: its names are
 mapfile -t node_files < <(ls src/*/*/*_node.py src/larc_common/larc_common/rclpy_adapters.py)
 "$bin/mypy" --config-file '' --ignore-missing-imports --explicit-package-bases \
   --python-version 3.10 "${node_files[@]}"
+"$bin/mypy" --config-file '' --ignore-missing-imports --python-version 3.10 \
+  src/*/launch/*.launch.py
 
 step 'pytest'
 "$bin/pytest" -q "$@"

@@ -3,7 +3,14 @@
 import json
 from pathlib import Path
 
-from larc_bringup.cli import campaign_main, compare_main, trial_main
+from ilc_learner.trial import BagError
+from larc_bringup.cli import (
+    campaign_main,
+    check_trial_complete,
+    compare_main,
+    repository_config,
+    trial_main,
+)
 import pytest
 
 
@@ -53,6 +60,12 @@ def test_trial_and_campaign(tmp_path: Path, short_configs, capsys) -> None:
     printed = capsys.readouterr().out
     assert 'iteration 0' in printed and 'iteration 1' in printed
     assert (tmp_path / 'campaign' / 'profiles' / 'k1.profile.csv').is_file()
+    # What the ROS backend checks after `ros2 launch` (which may return 0 after a failure):
+    # the bag must reach the route's end.
+    assert check_trial_complete(tmp_path / 'pid', short_configs['guidance']) == \
+        pytest.approx(60.0)
+    with pytest.raises(BagError, match=r'ends at trial time 60.00 s of the route.s 600.00 s'):
+        check_trial_complete(tmp_path / 'pid', repository_config() / 'larc_guidance.yaml')
 
 
 def test_bad_configuration_fails_cleanly(tmp_path: Path, short_configs, capsys) -> None:

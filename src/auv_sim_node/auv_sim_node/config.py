@@ -57,6 +57,9 @@ def _schema() -> tuple[ParamSpec, ...]:
                   'subscribers (guidance, controller, recorder)', 0, 100),
         ParamSpec('start_after_reference', False,
                   'ROS node only: also hold until auv/reference has a publisher'),
+        ParamSpec('start_after_reference_subscribers', 0,
+                  'ROS node only: also hold until auv/reference has this many subscribers '
+                  '(guidance, recorder), so the bag holds the first reference', 0, 100),
         ParamSpec('disturbance.enabled', True, 'apply the seed eq. (23) disturbance'),
         ParamSpec('disturbance.onset', 100.0, 'trial time the disturbance starts [s]',
                   0.0, 1e6),
@@ -101,10 +104,33 @@ class SimConfig:
     publish_tf: bool
     start_after_subscribers: int
     start_after_reference: bool
+    start_after_reference_subscribers: int
     vehicle: VehicleParameters
     disturbance: CompositeDisturbance
     noise: NoiseLevels | None
     noise_seed: int
+
+    @property
+    def holds_start(self) -> bool:
+        """Whether the ROS node holds the clock at 0 until the stack is up."""
+        return (self.start_after_subscribers > 0 or self.start_after_reference
+                or self.start_after_reference_subscribers > 0)
+
+    def start_gate_open(self, odometry_subscribers: int, reference_publishers: int,
+                        reference_subscribers: int) -> bool:
+        """Whether the graph the ROS node sees is up enough to start the trial."""
+        return (odometry_subscribers >= self.start_after_subscribers
+                and (not self.start_after_reference or reference_publishers > 0)
+                and reference_subscribers >= self.start_after_reference_subscribers)
+
+    def describe_start_gate(self) -> str:
+        """One line saying what the node waits for."""
+        waits = [f'auv/odometry has {self.start_after_subscribers} subscribers']
+        if self.start_after_reference:
+            waits.append('auv/reference a publisher')
+        if self.start_after_reference_subscribers:
+            waits.append(f'auv/reference {self.start_after_reference_subscribers} subscribers')
+        return 'holding t = 0 until ' + ' and '.join(waits)
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParamValue]) -> SimConfig:
@@ -144,7 +170,9 @@ class SimConfig:
                    initial_eta=cast(Eta, eta), initial_nu=cast(Nu, nu),
                    publish_tf=v['publish_tf'],
                    start_after_subscribers=v['start_after_subscribers'],
-                   start_after_reference=v['start_after_reference'], vehicle=vehicle,
+                   start_after_reference=v['start_after_reference'],
+                   start_after_reference_subscribers=v['start_after_reference_subscribers'],
+                   vehicle=vehicle,
                    disturbance=CompositeDisturbance(components,
                                                     onset=v['disturbance.onset'],
                                                     enabled=v['disturbance.enabled']),

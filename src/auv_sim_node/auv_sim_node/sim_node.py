@@ -52,13 +52,9 @@ class AuvSimNode(Node):
             self._static_tf = StaticTransformBroadcaster(self)
             self._static_tf.sendTransform(cv.static_frame_transforms(self._types))
 
-        self._started = (self._config.start_after_subscribers == 0
-                         and not self._config.start_after_reference)
+        self._started = not self._config.holds_start
         if not self._started:
-            self.get_logger().info(
-                f'holding t = 0 until auv/odometry has {self._config.start_after_subscribers} '
-                'subscribers' + (' and auv/reference a publisher'
-                                 if self._config.start_after_reference else ''))
+            self.get_logger().info(self._config.describe_start_gate())
         period = self._config.dt / self._config.real_time_factor
         self._timer = self.create_timer(period, self._on_tick,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -82,10 +78,9 @@ class AuvSimNode(Node):
                 'far); holding the last valid command', throttle_duration_sec=_WARN_PERIOD_S)
 
     def _graph_ready(self) -> bool:
-        config = self._config
-        ready = (self._odom_pub.get_subscription_count() >= config.start_after_subscribers
-                 and (not config.start_after_reference
-                      or self.count_publishers(topics.REFERENCE.name) > 0))
+        ready = self._config.start_gate_open(self._odom_pub.get_subscription_count(),
+                                             self.count_publishers(topics.REFERENCE.name),
+                                             self.count_subscribers(topics.REFERENCE.name))
         if ready:
             self.get_logger().info('the stack is up: starting the trial at t = 0')
         return ready

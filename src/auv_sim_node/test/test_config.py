@@ -69,3 +69,21 @@ def test_noise_switch_builds_the_noise_generator(tmp_path: Path) -> None:
     config = SimConfig.from_values(load_parameters(SCHEMA, path, NODE_NAME))
     noise = build_noise(config)
     assert noise is not None and noise.levels.position == 0.1
+
+
+def test_start_gate_waits_for_every_configured_condition(tmp_path: Path) -> None:
+    shipped = SimConfig.from_values(load_parameters(SCHEMA, CONFIG, NODE_NAME))
+    assert not shipped.holds_start and shipped.start_gate_open(0, 0, 0)
+    # What the SIL launch sets: odometry to guidance, controller and recorder; a reference
+    # publisher; the reference to guidance and the recorder.
+    sil = SimConfig.from_values(load_parameters(SCHEMA, _with(
+        tmp_path, '    start_after_subscribers: 3\n    start_after_reference: true\n'
+                  '    start_after_reference_subscribers: 2\n'), NODE_NAME))
+    assert sil.holds_start
+    assert not sil.start_gate_open(3, 1, 1)  # the recorder has not subscribed the reference
+    assert not sil.start_gate_open(2, 1, 2)
+    assert not sil.start_gate_open(3, 0, 2)
+    assert sil.start_gate_open(3, 1, 2) and sil.start_gate_open(4, 1, 3)
+    assert sil.describe_start_gate() == (
+        'holding t = 0 until auv/odometry has 3 subscribers and auv/reference a publisher '
+        'and auv/reference 2 subscribers')

@@ -94,6 +94,29 @@ def _run(args: argparse.Namespace, label: str, controller: str, profile: Path | 
                      progress=None if args.quiet else _progress(label))
 
 
+def check_trial_complete(bag: Path, guidance_config: Path) -> float:
+    """Return the trial time a recorded bag reaches [s]; raise if it stops short of the route.
+
+    ``ros2 launch`` may return 0 after a node failed (the failure's exit only triggers the
+    shutdown), so the bag is what tells a complete trial.
+
+    Raises
+    ------
+    ilc_learner.trial.BagError
+        If the bag is unreadable or ends before the route does.
+    """
+    from larc_common.params import load_parameters
+    from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
+
+    duration = build_trajectory(load_parameters(PUBLISHER_SCHEMA, guidance_config,
+                                                PUBLISHER_NODE)).duration
+    reached = float(read_trial(bag).t[-1])
+    if reached < duration - 0.05:
+        raise BagError(f"{bag} ends at trial time {reached:.2f} s of the route's "
+                       f'{duration:.2f} s: the trial did not complete (see the launch log)')
+    return reached
+
+
 def _ros_available() -> bool:
     return bool(os.environ.get('ROS_DISTRO')) and shutil.which('ros2') is not None
 
@@ -141,7 +164,16 @@ def trial_main(argv: list[str] | None = None) -> int:
                    f'guidance_params:={config / "larc_guidance.yaml"}',
                    f'controller_params:={config / "larc_dynamics_ctrl.yaml"}']
         print('run_sil: ' + ' '.join(command), file=sys.stderr)
-        return subprocess.call(command)
+        status = subprocess.call(command)
+        if status != 0:
+            return status
+        try:
+            reached = check_trial_complete(args.out, config / 'larc_guidance.yaml')
+        except BagError as exc:
+            print(f'run_sil: {exc}', file=sys.stderr)
+            return 1
+        print(f'wrote {args.out} (trial complete, {reached:.1f} s)')
+        return 0
     try:
         result = _run(args, args.controller.upper(), args.controller, args.profile, args.out)
     except USER_ERRORS as exc:

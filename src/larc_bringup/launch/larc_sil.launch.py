@@ -13,10 +13,21 @@ docs/vehicle_driver.md). The trial is recorded with ``ros2 bag record`` (MCAP) i
 and the whole launch ends when the trajectory publisher reports the route complete, or as soon
 as the simulator, guidance or the controller exits (a bad parameter, a vehicle out of control).
 The simulator holds the clock at 0 until guidance, the controller, the recorder and the
-trajectory publisher are up, so the bag starts at trial time 0.
+trajectory publisher are up, so the bag starts at trial time 0; on the vehicle the trajectory
+publisher waits for guidance and the recorder instead. The launch refuses an ``out`` that
+exists and parameter files that do not, before anything starts, and ends when the recorder
+exits.
+
+Every node gets an explicit (empty) namespace, which makes its name fully qualified: the
+per-node overrides below are then written for that node and, coming after the parameter file,
+win over its node section. Without it launch_ros writes them for ``/**``, and rclpy lets a
+file's node section beat every ``/**`` entry whatever the order (ros2/launch_ros#233), so
+``profile:=``, ``controller:=`` and the start gate would be silently ignored.
 """
 
+from collections.abc import Callable
 import os
+from typing import Any
 
 from ament_index_python.packages import get_package_share_directory
 from larc_common import topics
@@ -26,6 +37,7 @@ from launch.actions import (
     EmitEvent,
     ExecuteProcess,
     GroupAction,
+    OpaqueFunction,
     RegisterEventHandler,
 )
 from launch.conditions import IfCondition, UnlessCondition
@@ -36,6 +48,30 @@ from launch_ros.actions import Node, SetParameter
 from launch_ros.parameter_descriptions import ParameterValue
 
 RECORDED = [topics.absolute_name(spec) for spec in topics.TRIAL_TOPICS]
+PARAMETER_FILES = ('sim_params', 'guidance_params', 'controller_params')
+
+
+def _check_arguments(context: Any, *args: Any, **kwargs: Any) -> list[Any]:
+    """Refuse an existing bag directory and missing parameter files, before any start."""
+    out = LaunchConfiguration('out').perform(context)
+    if os.path.exists(out):
+        raise RuntimeError(f'out:={out} exists; ros2 bag record would refuse it. Choose '
+                           'another out:= or remove the old trial')
+    for name in PARAMETER_FILES:
+        path = LaunchConfiguration(name).perform(context)
+        if not os.path.isfile(path):
+            raise RuntimeError(f'{name}:={path} is not a file; pass an existing parameter '
+                               'file or leave the default')
+    return []
+
+
+def _on_exit(name: str, done_reason: str | None = None) -> Callable[[Any, Any], list[Any]]:
+    """Shutdown on a process exit, saying why (its status, or ``done_reason`` on 0)."""
+    def handler(event: Any, context: Any) -> list[Any]:
+        reason = (done_reason if done_reason is not None and event.returncode == 0
+                  else f'{name} exited with status {event.returncode}')
+        return [EmitEvent(event=Shutdown(reason=reason))]
+    return handler
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -44,34 +80,44 @@ def generate_launch_description() -> LaunchDescription:
     use_sim = LaunchConfiguration('use_sim')
     trajectory = Node(
         package='larc_guidance', executable='trajectory_publisher',
-        name='trajectory_publisher', output='screen',
+        name='trajectory_publisher', namespace='', output='screen',
         parameters=[LaunchConfiguration('guidance_params'), {
             'exit_when_complete': True,
+            # On the vehicle (no trial_start): start once guidance and the recorder listen.
+            'start_after_subscribers': 2,
             'trial_start': ParameterValue(
                 PythonExpression(["0.0 if '", use_sim, "' == 'true' else -1.0"]),
                 value_type=float),
         }])
     simulator = Node(
         package='auv_sim_node', executable='auv_sim_node', name='auv_sim_node',
-        output='screen', condition=IfCondition(use_sim),
-        # The simulator owns /clock: its own timer runs on the steady clock.
+        namespace='', output='screen', condition=IfCondition(use_sim),
         parameters=[LaunchConfiguration('sim_params'), {
             'real_time_factor': ParameterValue(LaunchConfiguration('real_time_factor'),
                                                value_type=float),
-            # auv/odometry: guidance, controller and recorder; auv/reference: the publisher.
-            'start_after_subscribers': 3, 'start_after_reference': True}])
+            # The simulator owns /clock: it does not run on it (its timer is steady).
+            'use_sim_time': False,
+            # auv/odometry: guidance, controller and recorder; auv/reference: the trajectory
+            # publisher, read by guidance and the recorder.
+            'start_after_subscribers': 3, 'start_after_reference': True,
+            'start_after_reference_subscribers': 2}])
     guidance = Node(
         package='larc_guidance', executable='ffc_los_guidance', name='ffc_los_guidance',
-        output='screen',
+        namespace='', output='screen',
         parameters=[LaunchConfiguration('guidance_params'),
                     {'profile': ParameterValue(LaunchConfiguration('profile'), value_type=str)}])
     controller = Node(
         package='larc_dynamics_ctrl', executable='larc_controller', name='larc_controller',
-        output='screen',
+        namespace='', output='screen',
         parameters=[LaunchConfiguration('controller_params'),
                     {'controller_type': LaunchConfiguration('controller')}])
     record = ['ros2', 'bag', 'record', '--storage', 'mcap', '--output',
               LaunchConfiguration('out')]
+    recorders = (
+        ExecuteProcess(cmd=[*record, '--use-sim-time', '--topics', *RECORDED],
+                       condition=IfCondition(use_sim), output='screen'),
+        ExecuteProcess(cmd=[*record, '--topics', *RECORDED],
+                       condition=UnlessCondition(use_sim), output='screen'))
     nodes = GroupAction([
         SetParameter(name='use_sim_time', value=ParameterValue(use_sim, value_type=bool)),
         simulator, trajectory, guidance, controller,
@@ -85,19 +131,17 @@ def generate_launch_description() -> LaunchDescription:
              name='base_link_to_base_link_fsd', condition=UnlessCondition(use_sim),
              arguments=['--frame-id', 'base_link', '--child-frame-id', 'base_link_fsd',
                         '--qx', '1.0', '--qy', '0.0', '--qz', '0.0', '--qw', '0.0']),
-        ExecuteProcess(cmd=[*record, '--use-sim-time', '--topics', *RECORDED],
-                       condition=IfCondition(use_sim), output='screen'),
-        ExecuteProcess(cmd=[*record, '--topics', *RECORDED],
-                       condition=UnlessCondition(use_sim), output='screen'),
+        *recorders,
     ])
+    # Any exit of these ends the trial; only the trajectory publisher's status 0 means done.
     shutdown_rules = [
-        RegisterEventHandler(OnProcessExit(
-            target_action=action,
-            on_exit=[EmitEvent(event=Shutdown(reason=reason))]))
-        for action, reason in ((trajectory, 'route complete'),
-                               (simulator, 'the simulator exited'),
-                               (guidance, 'guidance exited'),
-                               (controller, 'the controller exited'))]
+        RegisterEventHandler(OnProcessExit(target_action=action, on_exit=handler))
+        for action, handler in ((trajectory, _on_exit('the trajectory publisher',
+                                                      'route complete')),
+                                (simulator, _on_exit('the simulator')),
+                                (guidance, _on_exit('guidance')),
+                                (controller, _on_exit('the controller')),
+                                *((recorder, _on_exit('the recorder')) for recorder in recorders))]
     return LaunchDescription([
         DeclareLaunchArgument('controller', default_value='arc', choices=['arc', 'rc', 'pid'],
                               description='arc, rc or pid (LARC is arc with a profile)'),
@@ -117,6 +161,7 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('controller_params',
                               default_value=os.path.join(config, 'larc_dynamics_ctrl.yaml'),
                               description='parameter file of larc_controller'),
+        OpaqueFunction(function=_check_arguments),
         nodes,
         *shutdown_rules,
     ])

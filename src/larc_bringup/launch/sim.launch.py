@@ -5,7 +5,8 @@ Example::
     ros2 launch larc_bringup sim.launch.py real_time_factor:=10.0
 
 The simulator publishes ``/clock``; nodes started next to it should run with
-``use_sim_time:=true``.
+``use_sim_time:=true``. The node's explicit (empty) namespace makes its name fully qualified,
+so the overrides below win over the parameter file's node section (see larc_sil.launch.py).
 """
 
 import os
@@ -29,7 +30,7 @@ def generate_launch_description() -> LaunchDescription:
                               description='simulated seconds per wall-clock second'),
         Node(
             package='auv_sim_node', executable='auv_sim_node', name='auv_sim_node',
-            output='screen',
+            namespace='', output='screen',
             parameters=[
                 LaunchConfiguration('params_file'),
                 {'real_time_factor': ParameterValue(LaunchConfiguration('real_time_factor'),

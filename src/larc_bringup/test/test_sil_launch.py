@@ -16,6 +16,9 @@ import pytest
 REASON = 'needs a sourced ROS 2 Jazzy (rclpy, launch_testing); runs on a Jazzy machine only'
 pytest.importorskip('rclpy', reason=REASON)
 pytest.importorskip('launch_testing', reason=REASON)
+# A DDS domain of the test's own (unless one is set), away from other ROS traffic; the
+# launched processes inherit it.
+os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 90))
 
 from ament_index_python.packages import get_package_share_directory  # noqa: E402
 from ilc_learner.cli import learn  # noqa: E402
@@ -69,6 +72,15 @@ class TestAfterShutdown(unittest.TestCase):
 
     def test_exit_codes(self, proc_info):
         launch_testing.asserts.assertExitCodes(proc_info, allowable_exit_codes=[0, -2, -15])
+
+    def test_the_launch_ended_because_the_route_was_complete(self, proc_info, proc_output):
+        # The trajectory publisher exits 0 by itself at the route's end (exit_when_complete,
+        # which only reaches it because the launch qualifies the node's name); a launch
+        # ended by launch_testing would have stopped it with a signal.
+        info = [i for i in proc_info.process_names() if 'trajectory_publisher' in i]
+        self.assertEqual(len(info), 1, proc_info.process_names())
+        self.assertEqual(proc_info[info[0]].returncode, 0)
+        launch_testing.asserts.assertInStderr(proc_output, 'route complete', info[0])
 
     def test_bag_is_a_complete_trial_the_learner_accepts(self):
         trial = read_trial(BAG)

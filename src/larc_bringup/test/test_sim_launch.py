@@ -12,6 +12,9 @@ import pytest
 REASON = 'needs a sourced ROS 2 Jazzy (rclpy, launch_testing); runs on a Jazzy machine only'
 pytest.importorskip('rclpy', reason=REASON)
 pytest.importorskip('launch_testing', reason=REASON)
+# A DDS domain of the test's own (unless one is set), away from other ROS traffic; the
+# launched processes inherit it.
+os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 90))
 
 from ament_index_python.packages import get_package_share_directory  # noqa: E402
 from geometry_msgs.msg import WrenchStamped  # noqa: E402
@@ -33,10 +36,12 @@ def generate_test_description():
     """Start the simulator ten times faster than real time, without disturbance."""
     params = os.path.join(get_package_share_directory('larc_bringup'), 'config',
                           'auv_sim.yaml')
+    # namespace='': a fully qualified name, so the overrides beat the file's node section.
     sim = launch_ros.actions.Node(
-        package='auv_sim_node', executable='auv_sim_node', name='auv_sim_node',
+        package='auv_sim_node', executable='auv_sim_node', name='auv_sim_node', namespace='',
         parameters=[params, {'real_time_factor': 10.0, 'disturbance.enabled': False}])
-    return launch.LaunchDescription([sim, launch_testing.actions.ReadyToTest()]), {'sim': sim}
+    return launch.LaunchDescription([sim, launch_testing.actions.ReadyToTest()]), {
+        'sim': sim}
 
 
 class TestSimulator(unittest.TestCase):

@@ -45,6 +45,9 @@ PUBLISHER_SCHEMA: tuple[ParamSpec, ...] = (
     ParamSpec('path_resolution', 1.0, 'trial time between poses of auv/path [s]', 1e-3, 1e3),
     ParamSpec('trial_start', -1.0,
               'ROS time at which trial time is 0 [s]; negative: at the first tick', -1.0, 1e12),
+    ParamSpec('start_after_subscribers', 0,
+              'with a negative trial_start: start at the first tick at which auv/reference '
+              'has this many subscribers (guidance, recorder)', 0, 100),
     ParamSpec('exit_when_complete', False,
               'end the node when the route is complete (a launch then shuts down)'),
 )

@@ -2,7 +2,9 @@
 
 On ROS time (sim time in simulation) it publishes ``auv/reference`` at the control rate,
 with the trial time in ``time_from_start``, and the whole route once as ``auv/path``
-(TRANSIENT_LOCAL, for RViz and Foxglove). When the trial time passes the route's duration it
+(TRANSIENT_LOCAL, for RViz and Foxglove). Without a ``trial_start`` the trial starts at the
+first tick at which ``auv/reference`` has ``start_after_subscribers`` subscribers (a vehicle
+run: guidance and the recorder). When the trial time passes the route's duration it
 logs that the route is complete and stops publishing; with ``exit_when_complete`` it then
 exits, which ends a launch that waits for it.
 """
@@ -39,6 +41,9 @@ class TrajectoryPublisherNode(Node):
         path_pub.publish(path_msg(self._types, self._now(), self._trajectory, resolution))
         self._path_pub = path_pub  # keep the latched publisher alive
         self._exit_when_complete = bool(values['exit_when_complete'])
+        wait = values['start_after_subscribers']
+        assert isinstance(wait, int)
+        self._start_after_subscribers = wait
         self.complete = False
         rate = values['rate']
         assert isinstance(rate, float)
@@ -52,7 +57,12 @@ class TrajectoryPublisherNode(Node):
 
     def _on_tick(self) -> None:
         now = self._now()
-        t = self._clock.tick(now)
+        ready = self._reference_pub.get_subscription_count() >= self._start_after_subscribers
+        if not ready and self._clock.start is None:
+            self.get_logger().info(
+                f'waiting for {self._start_after_subscribers} subscribers of auv/reference '
+                'before starting the trial', throttle_duration_sec=5.0)
+        t = self._clock.tick(now, ready)
         if t is not None:
             self._reference_pub.publish(
                 reference_msg(self._types, now, self._trajectory.sample(t)))

@@ -25,12 +25,15 @@ class TrialClock:
         self.start = start
         self.complete = False
 
-    def tick(self, now: float) -> float | None:
+    def tick(self, now: float, ready: bool = True) -> float | None:
         """Return the trial time at ROS time ``now`` [s], or None outside the trial.
 
-        None before the start and after the end, where :attr:`complete` becomes true.
+        None before the start and after the end, where :attr:`complete` becomes true. With
+        no start given, the first tick with ``ready`` (the graph is up) starts the trial.
         """
         if self.start is None:
+            if not ready:
+                return None
             self.start = now
         t = now - self.start
         if t < 0.0:

@@ -20,6 +20,16 @@ def test_first_tick_starts_the_trial_and_earlier_times_wait() -> None:
     assert late.tick(99.0) is None and not late.complete
 
 
+def test_without_a_start_the_first_ready_tick_starts_the_trial() -> None:
+    # A vehicle without sim time: the trial starts once the recorder listens.
+    clock = TrialClock(10.0)
+    assert clock.tick(50.0, ready=False) is None and clock.start is None
+    assert clock.tick(51.0, ready=True) == 0.0
+    assert clock.tick(52.0, ready=False) == pytest.approx(1.0)  # started: readiness is moot
+    fixed = TrialClock(10.0, start=100.0)
+    assert fixed.tick(101.0, ready=False) == pytest.approx(1.0)
+
+
 def test_a_route_needs_a_duration() -> None:
     with pytest.raises(ValueError, match='positive'):
         TrialClock(0.0)
