@@ -55,3 +55,42 @@ def test_console_scripts_point_at_existing_functions(package_dir: Path) -> None:
         source = package_dir.joinpath(*module.split('.')).with_suffix('.py')
         assert re.search(rf'^def {function}\(', source.read_text(encoding='utf-8'), re.M), (
             f'{script}: {module}:{function} not found')
+
+
+# Modules that come from ROS 2 packages (rosdep keys are the package names), not from PyPI.
+ROS_MODULES = re.compile(r'^(rclpy|rcl_interfaces|builtin_interfaces|tf2_ros|ament_index_python'
+                         r'|launch|launch_ros|launch_testing|launch_testing_ros|\w+_msgs)$')
+
+
+def _ros_imports(files: list[Path]) -> set[str]:
+    import ast
+
+    found = set()
+    for path in files:
+        text = path.read_text(encoding='utf-8')
+        # Message classes imported by name at run time ('nav_msgs/msg/Odometry').
+        found.update(re.findall(r"'(\w+_(?:msgs|interfaces))/msg/\w+'", text))
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                names = [node.module]
+            else:
+                continue
+            found.update(n.split('.')[0] for n in names if ROS_MODULES.match(n.split('.')[0]))
+    return found
+
+
+@pytest.mark.parametrize('package_dir', PACKAGES, ids=lambda p: p.name)
+def test_every_ros_package_imported_is_declared(package_dir: Path) -> None:
+    # rosdep installs only what package.xml declares; an import that arrives transitively
+    # today breaks when the other package drops it.
+    package = parse_package(str(package_dir / 'package.xml'))
+    run = {d.name for d in package.exec_depends}
+    test = run | {d.name for d in package.test_depends}
+    sources = [*(package_dir / package_dir.name).rglob('*.py'),
+               *(package_dir / 'launch').glob('*.py')]
+    missing_run = _ros_imports(sources) - run
+    missing_test = _ros_imports(list((package_dir / 'test').glob('*.py'))) - test
+    assert not missing_run, f'{package_dir.name}: add <exec_depend> for {sorted(missing_run)}'
+    assert not missing_test, f'{package_dir.name}: add <test_depend> for {sorted(missing_test)}'

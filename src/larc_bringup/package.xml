@@ -10,6 +10,7 @@
   <maintainer email="auv-team@example.org">LARC AUV team</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>auv_sim_node</exec_depend>
@@ -22,7 +23,10 @@
   <exec_depend>rosbag2_storage_mcap</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <test_depend>launch_testing</test_depend>
-  <test_depend>launch_testing_ros</test_depend>
+  <test_depend>rclpy</test_depend>
+  <test_depend>geometry_msgs</test_depend>
+  <test_depend>nav_msgs</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

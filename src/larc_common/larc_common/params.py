@@ -15,6 +15,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 import math
 from pathlib import Path
+import re
 from typing import Any, Union
 
 import yaml
@@ -107,6 +108,25 @@ def _kind_of(value: Any) -> str:
     return names[type(value)]
 
 
+class _RosYamlLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with the floats ROS 2 reads as doubles.
+
+    PyYAML follows YAML 1.1, where ``1e-4`` and ``5E3`` (no dot) are strings; rcl's parameter
+    parser (``rcl_yaml_param_parser``) reads them with ``strtod`` as doubles, so a file that
+    runs on the ROS graph must load the same here.
+    """
+
+
+_RosYamlLoader.add_implicit_resolver(  # type: ignore[no-untyped-call]
+    'tag:yaml.org,2002:float',
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                  |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                  |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                  |[-+]?\.(?:inf|Inf|INF)
+                  |\.(?:nan|NaN|NAN))$""", re.X),
+    list('-+0123456789.'))
+
+
 def read_ros_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:
     """Read the parameters of one node from a ROS 2 parameter YAML file.
 
@@ -124,7 +144,7 @@ def read_ros_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:
     except OSError as exc:
         raise ParameterError(f'cannot read parameter file {path}: {exc.strerror}') from exc
     try:
-        document = yaml.safe_load(text)
+        document = yaml.load(text, Loader=_RosYamlLoader)  # a SafeLoader: no object tags
     except yaml.YAMLError as exc:
         raise ParameterError(f'{path} is not valid YAML: {exc}') from exc
     if not isinstance(document, Mapping):

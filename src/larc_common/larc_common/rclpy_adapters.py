@@ -17,7 +17,7 @@ from larc_common.topics import QosSpec
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -54,7 +54,8 @@ def declare_parameters(node: Node, schema: Iterable[ParamSpec]) -> dict[str, Par
                                                 descriptor(spec)).value
         except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
             hint = (' (ROS 2 rejects an integer for a double: write 1.0, not 1)'
-                    if spec.kind in ('double', 'double_array') else '')
+                    if isinstance(exc, InvalidParameterTypeException)
+                    and spec.kind in ('double', 'double_array') else '')
             raise ParameterError(f'parameter {spec.name} of node {node.get_name()}: {exc}'
                                  f'{hint}; expected {spec.kind}: {spec.description}') from exc
         if isinstance(value, (list, array.array)):
@@ -89,8 +90,15 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
         if until is None:
             rclpy.spin(node)
         else:
-            while rclpy.ok() and not until(node):
-                rclpy.spin_once(node, timeout_sec=0.1)
+            # One executor for the whole run: rclpy.spin_once would add and remove the node
+            # on the global executor at every call.
+            executor = SingleThreadedExecutor()
+            executor.add_node(node)
+            try:
+                while rclpy.ok() and not until(node):
+                    executor.spin_once(timeout_sec=0.1)
+            finally:
+                executor.shutdown()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except errors as exc:
