@@ -125,7 +125,9 @@ class SimConfig:
 
     def describe_start_gate(self) -> str:
         """One line saying what the node waits for."""
-        waits = [f'auv/odometry has {self.start_after_subscribers} subscribers']
+        waits = []
+        if self.start_after_subscribers:
+            waits.append(f'auv/odometry has {self.start_after_subscribers} subscribers')
         if self.start_after_reference:
             waits.append('auv/reference a publisher')
         if self.start_after_reference_subscribers:

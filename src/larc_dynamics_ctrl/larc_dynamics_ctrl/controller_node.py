@@ -87,18 +87,18 @@ class ControllerNode(Node):
             return
         ns = cv.nanoseconds(msg.header.stamp)
         before, after = self._gate.on_odometry(ns)
-        if before is not None:  # the previous stamp's step, owed without an acceleration
+        if before:  # the previous odometry's step, owed without its acceleration
             self._step()
         controller = self._controller
         controller.set_odometry(state)
         if controller.resets != self._resets:
             self._resets = controller.resets
             self._gate.reset()
-            self._gate.on_odometry(ns)
+            _, after = self._gate.on_odometry(ns)
             self.get_logger().info('odometry time went back: controller reset')
         if self._gate.odometry_ns == ns:  # not an out-of-order message the gate dropped
             self._held = (ns, msg.header.stamp)
-        if after is not None:
+        if after:
             self._step()
 
     def _on_velocity_setpoint(self, msg: TwistStamped) -> None:
@@ -109,7 +109,7 @@ class ControllerNode(Node):
                                       throttle_duration_sec=_WARN_PERIOD_S)
             return
         self._controller.set_velocity_setpoint(t, u_d, q_d, r_d)
-        if self._gate.on_velocity(cv.nanoseconds(msg.header.stamp)) is not None:
+        if self._gate.on_velocity(cv.nanoseconds(msg.header.stamp)):
             self._step()
 
     def _on_acceleration_setpoint(self, msg: AccelStamped) -> None:
@@ -120,7 +120,7 @@ class ControllerNode(Node):
                                       throttle_duration_sec=_WARN_PERIOD_S)
             return
         self._controller.set_acceleration_setpoint(t, du_d, dq_d, dr_d)
-        if self._gate.on_acceleration(cv.nanoseconds(msg.header.stamp)) is not None:
+        if self._gate.on_acceleration(cv.nanoseconds(msg.header.stamp)):
             self._step()
 
     def _step(self) -> None:
