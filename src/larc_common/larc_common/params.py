@@ -111,20 +111,21 @@ def _kind_of(value: Any) -> str:
 class _RosYamlLoader(yaml.SafeLoader):
     """PyYAML's safe loader with the floats ROS 2 reads as doubles.
 
-    PyYAML follows YAML 1.1, where ``1e-4`` and ``5E3`` (no dot) are strings; rcl's parameter
-    parser (``rcl_yaml_param_parser``) reads them with ``strtod`` as doubles, so a file that
-    runs on the ROS graph must load the same here.
+    PyYAML follows YAML 1.1, where ``1e-4``, ``5E3``, ``-.5`` and ``inf`` are strings; rcl's
+    parameter parser (``rcl_yaml_param_parser``) reads them with ``strtod`` as doubles, so a
+    file that runs on the ROS graph must load the same here. Left as PyYAML has them: numbers
+    with ``_`` separators and sexagesimal ``1:30`` (numbers here, strings in rcl), and the
+    booleans ``y`` / ``n`` (strings here, booleans in rcl); no shipped file uses them.
     """
 
 
 _RosYamlLoader.add_implicit_resolver(  # type: ignore[no-untyped-call]
     'tag:yaml.org,2002:float',
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-                  |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-                  |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                  |[-+]?\.(?:inf|Inf|INF)
-                  |\.(?:nan|NaN|NAN))$""", re.X),
-    list('-+0123456789.'))
+    re.compile(r"""^(?:[-+]?[0-9]+\.[0-9]*(?:[eE][-+]?[0-9]+)?
+                  |[-+]?[0-9]+[eE][-+]?[0-9]+
+                  |[-+]?\.[0-9]+(?:[eE][-+]?[0-9]+)?
+                  |[-+]?\.?(?:inf|Inf|INF|nan|NaN|NAN))$""", re.X),
+    list('-+0123456789.iInN'))
 
 
 def read_ros_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:

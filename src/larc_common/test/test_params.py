@@ -39,9 +39,11 @@ def test_nested_sections_flatten_and_node_section_overrides_wildcard(tmp_path: P
 def test_exponents_without_a_dot_are_doubles_as_rcl_reads_them(tmp_path: Path) -> None:
     # YAML 1.1 (PyYAML) would read 1e-4 as a string; rcl's parser reads a double.
     path = _file(tmp_path, 'node:\n  ros__parameters:\n    a: 1e-4\n    b: 5E3\n    c: -2.5e+2\n'
-                           '    d: 7\n    e: .inf\n    f: "1e-4"\n')
-    assert read_ros_parameter_file(path, 'node') == {
-        'a': 1e-4, 'b': 5e3, 'c': -250.0, 'd': 7, 'e': float('inf'), 'f': '1e-4'}
+                           '    d: 7\n    e: .inf\n    f: "1e-4"\n    g: -.5\n    h: +.5e3\n'
+                           '    i: -inf\n    j: 2.\n')
+    values = read_ros_parameter_file(path, 'node')
+    assert values == {'a': 1e-4, 'b': 5e3, 'c': -250.0, 'd': 7, 'e': float('inf'), 'f': '1e-4',
+                      'g': -0.5, 'h': 500.0, 'i': float('-inf'), 'j': 2.0}
     assert load_parameters(SCHEMA, _file(tmp_path, 'node:\n  ros__parameters:\n    gain: 2e0\n'),
                            'node')['gain'] == 2.0
 
