@@ -16,14 +16,17 @@ from geometry_msgs.msg import WrenchStamped
 from larc_common import conversions as cv
 from larc_common import topics
 from larc_common.params import ParameterError
-from larc_common.rclpy_adapters import declare_parameters, qos_profile, run_node
+from larc_common.rclpy_adapters import (
+    declare_parameters,
+    qos_profile,
+    run_node,
+    WARN_PERIOD_S,
+)
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from tf2_ros import StaticTransformBroadcaster, TransformBroadcaster
-
-_WARN_PERIOD_S = 5.0
 
 
 class AuvSimNode(Node):
@@ -70,12 +73,12 @@ class AuvSimNode(Node):
             command = cv.command_from_msg(msg)
         except cv.FrameError as exc:
             self.get_logger().warning(f'{exc}; holding the last valid command',
-                                      throttle_duration_sec=_WARN_PERIOD_S)
+                                      throttle_duration_sec=WARN_PERIOD_S)
             return
         if not self._hold.offer(command):
             self.get_logger().warning(
                 f'refused a non-finite wrench command {command} ({self._hold.refused} so '
-                'far); holding the last valid command', throttle_duration_sec=_WARN_PERIOD_S)
+                'far); holding the last valid command', throttle_duration_sec=WARN_PERIOD_S)
 
     def _graph_ready(self) -> bool:
         ready = self._config.start_gate_open(self._odom_pub.get_subscription_count(),

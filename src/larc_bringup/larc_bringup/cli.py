@@ -25,7 +25,8 @@ from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.embedded import run_trial, TrialResult, TrialSettings
 from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_common.files import OutputExistsError
-from larc_common.params import ParameterError
+from larc_common.params import load_parameters, ParameterError
+from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
 from larc_guidance.profile import ProfileError
 
 USER_ERRORS = (BagError, LearnError, ProfileError, ParameterError, OutputExistsError,
@@ -105,9 +106,6 @@ def check_trial_complete(bag: Path, guidance_config: Path) -> float:
     ilc_learner.trial.BagError
         If the bag is unreadable or ends before the route does.
     """
-    from larc_common.params import load_parameters
-    from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
-
     duration = build_trajectory(load_parameters(PUBLISHER_SCHEMA, guidance_config,
                                                 PUBLISHER_NODE)).duration
     reached = float(read_trial(bag).t[-1])

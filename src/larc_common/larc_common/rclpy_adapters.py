@@ -64,6 +64,20 @@ def declare_parameters(node: Node, schema: Iterable[ParamSpec]) -> dict[str, Par
     return values
 
 
+WARN_PERIOD_S = 5.0
+"""Throttle period of the nodes' repeated warnings [s]."""
+
+
+def convert_or_warn(node: Node, what: str, convert: Callable[[Any], Any], msg: Any,
+                    errors: tuple[type[Exception], ...]) -> Any:
+    """Return ``convert(msg)``, or None after a throttled "ignoring <what>" warning."""
+    try:
+        return convert(msg)
+    except errors as exc:
+        node.get_logger().warning(f'ignoring {what}: {exc}', throttle_duration_sec=WARN_PERIOD_S)
+        return None
+
+
 def qos_profile(spec: QosSpec) -> QoSProfile:
     """Build the rclpy QoSProfile of a contract QoS."""
     return QoSProfile(

@@ -21,13 +21,20 @@ stays zero, with the ages in the diagnostics.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
 from larc_common import conversions as cv
 from larc_common import topics
-from larc_common.rclpy_adapters import declare_parameters, qos_profile, run_node
+from larc_common.rclpy_adapters import (
+    convert_or_warn,
+    declare_parameters,
+    qos_profile,
+    run_node,
+    WARN_PERIOD_S,
+)
 from larc_dynamics_ctrl.config import controller_from_config, ControllerConfig, NODE_NAME, SCHEMA
 from larc_dynamics_ctrl.controller import ControlOutput, Decimator, DiagnosticThrottle
 from larc_dynamics_ctrl.lockstep import StepGate
@@ -35,8 +42,6 @@ from larc_dynamics_ctrl.messages import diagnostics_msg, estimates_msg
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
-
-_WARN_PERIOD_S = 5.0
 
 
 class ControllerNode(Node):
@@ -79,11 +84,9 @@ class ControllerNode(Node):
             f'{config.stale_timeout} s without odometry or setpoint')
 
     def _on_odometry(self, msg: Odometry) -> None:
-        try:
-            state = cv.state_from_odometry(msg)
-        except (cv.FrameError, ValueError) as exc:
-            self.get_logger().warning(f'ignoring odometry: {exc}',
-                                      throttle_duration_sec=_WARN_PERIOD_S)
+        state = convert_or_warn(self, 'odometry', cv.state_from_odometry, msg,
+                                (cv.FrameError, ValueError))
+        if state is None:
             return
         ns = cv.nanoseconds(msg.header.stamp)
         before, after = self._gate.on_odometry(ns)
@@ -102,25 +105,21 @@ class ControllerNode(Node):
             self._step()
 
     def _on_velocity_setpoint(self, msg: TwistStamped) -> None:
-        try:
-            t, u_d, q_d, r_d = cv.setpoint_from_msg(msg)
-        except cv.FrameError as exc:
-            self.get_logger().warning(f'ignoring velocity setpoint: {exc}',
-                                      throttle_duration_sec=_WARN_PERIOD_S)
-            return
-        self._controller.set_velocity_setpoint(t, u_d, q_d, r_d)
-        if self._gate.on_velocity(cv.nanoseconds(msg.header.stamp)):
-            self._step()
+        self._on_setpoint(msg, 'velocity setpoint', self._controller.set_velocity_setpoint,
+                          self._gate.on_velocity)
 
     def _on_acceleration_setpoint(self, msg: AccelStamped) -> None:
-        try:
-            t, du_d, dq_d, dr_d = cv.setpoint_from_msg(msg)
-        except cv.FrameError as exc:
-            self.get_logger().warning(f'ignoring acceleration setpoint: {exc}',
-                                      throttle_duration_sec=_WARN_PERIOD_S)
+        self._on_setpoint(msg, 'acceleration setpoint',
+                          self._controller.set_acceleration_setpoint, self._gate.on_acceleration)
+
+    def _on_setpoint(self, msg: Any, what: str, store: Callable[..., None],
+                     arrived: Callable[[int], bool]) -> None:
+        """Hand a setpoint to the controller, then step if the gate says so."""
+        setpoint = convert_or_warn(self, what, cv.setpoint_from_msg, msg, (cv.FrameError,))
+        if setpoint is None:
             return
-        self._controller.set_acceleration_setpoint(t, du_d, dq_d, dr_d)
-        if self._gate.on_acceleration(cv.nanoseconds(msg.header.stamp)):
+        store(*setpoint)
+        if arrived(cv.nanoseconds(msg.header.stamp)):
             self._step()
 
     def _step(self) -> None:
@@ -132,7 +131,7 @@ class ControllerNode(Node):
             self.get_logger().warning(
                 f'velocity setpoint arrived after newer odometry ({self._late_steps} steps so '
                 'far): guidance lags the odometry; run it closer to the vehicle',
-                throttle_duration_sec=_WARN_PERIOD_S)
+                throttle_duration_sec=WARN_PERIOD_S)
         ns, stamp = self._held
         self._publish(self._controller.step(ns * 1e-9), stamp)
 
@@ -158,7 +157,7 @@ class ControllerNode(Node):
             if output.active:
                 self.get_logger().info('inputs valid: controlling')
             else:
-                self.get_logger().warning(output.message, throttle_duration_sec=_WARN_PERIOD_S)
+                self.get_logger().warning(output.message, throttle_duration_sec=WARN_PERIOD_S)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -17,7 +17,13 @@ from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
 from larc_common import conversions as cv
 from larc_common import topics
 from larc_common.params import ParameterError
-from larc_common.rclpy_adapters import declare_parameters, qos_profile, run_node
+from larc_common.rclpy_adapters import (
+    convert_or_warn,
+    declare_parameters,
+    qos_profile,
+    run_node,
+    WARN_PERIOD_S,
+)
 from larc_guidance.config import build_gains, build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
 from larc_guidance.ffc_los import FfcLosGuidance
 from larc_guidance.messages import sample_from_reference_msg
@@ -26,8 +32,6 @@ from larc_guidance.trajectory import reference_for, ReferenceSample
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
-
-_WARN_PERIOD_S = 5.0
 
 
 class GuidanceNode(Node):
@@ -65,20 +69,15 @@ class GuidanceNode(Node):
             f'{"feedforward " + profile_path if profile else "no feedforward"}')
 
     def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
-        try:
-            self._reference = sample_from_reference_msg(msg)
-        except (cv.FrameError, ValueError) as exc:
-            self.get_logger().warning(f'ignoring reference: {exc}',
-                                      throttle_duration_sec=_WARN_PERIOD_S)
+        reference = convert_or_warn(self, 'reference', sample_from_reference_msg, msg,
+                                    (cv.FrameError, ValueError))
+        if reference is not None:
+            self._reference = reference
 
     def _on_odometry(self, msg: Odometry) -> None:
-        try:
-            state = cv.state_from_odometry(msg)
-        except (cv.FrameError, ValueError) as exc:
-            self.get_logger().warning(f'ignoring odometry: {exc}',
-                                      throttle_duration_sec=_WARN_PERIOD_S)
-            return
-        if self._reference is None:
+        state = convert_or_warn(self, 'odometry', cv.state_from_odometry, msg,
+                                (cv.FrameError, ValueError))
+        if state is None or self._reference is None:
             return
         stamp, sample = self._reference
         reference = reference_for(state.t, stamp, sample, self._max_age)
@@ -86,7 +85,7 @@ class GuidanceNode(Node):
             self.get_logger().warning(
                 f'newest reference is {state.t - stamp:.3f} s away from the odometry stamp '
                 f'(limit {self._max_age} s); holding the setpoints back',
-                throttle_duration_sec=_WARN_PERIOD_S)
+                throttle_duration_sec=WARN_PERIOD_S)
             return
         out = self._guidance.step(state, reference)
         types, t = self._types, state.t
