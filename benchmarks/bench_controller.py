@@ -1,4 +1,5 @@
-"""Cost of the dynamic controller per control step: ARC (RLS included), RC and PID.
+"""
+Cost of the dynamic controller per control step: ARC (RLS included), RC and PID.
 
 Prints figures; asserts nothing. Run with ``.venv/bin/python benchmarks/bench_controller.py``.
 Each controller first flies the simulator's plant in closed loop on a velocity command around

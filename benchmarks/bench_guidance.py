@@ -1,4 +1,5 @@
-"""Cost of the guidance loop per step: trajectory sample, FFC-LOS with a feedforward profile.
+"""
+Cost of the guidance loop per step: trajectory sample, FFC-LOS with a feedforward profile.
 
 Prints figures; asserts nothing. Run with ``.venv/bin/python benchmarks/bench_guidance.py``.
 """

@@ -1,4 +1,5 @@
-"""Cost of the plant core per step and the real-time factor of the 600 s seed mission.
+"""
+Cost of the plant core per step and the real-time factor of the 600 s seed mission.
 
 Prints figures; asserts nothing. Run with ``.venv/bin/python benchmarks/bench_plant.py``.
 Each figure is the best of several repeats, to filter out other load on the machine.

@@ -1,4 +1,5 @@
-"""Wall time of one 600 s trial of the embedded runner and of the learner on its bag.
+"""
+Wall time of one 600 s trial of the embedded runner and of the learner on its bag.
 
 The trial is timed with and without recording. Prints figures; asserts nothing. Run with
 ``.venv/bin/python benchmarks/bench_trial.py``.

@@ -11,11 +11,18 @@ auv_sim_node:
     initial_eta: [0.0, 0.0, 0.15, 0.0, 0.0]   # x, y, z [m], theta, psi [rad]
     initial_nu: [0.01, 0.0, 0.0, 0.0, 0.0]    # u, v, w [m/s], q, r [rad/s]
     publish_tf: true
-    # ROS graph only: hold the clock at t = 0 until the rest of the stack is up, so that the
-    # trial and its bag start at trial time 0 (the SIL launch sets 3, true and 2).
+    # ROS graph only: hold the clock at t = 0 until the rest of the stack is connected
+    # (matched subscriptions and publishers), so that the trial and its bag start at trial
+    # time 0; run_sil.sh and the SIL launch set the counts of the stack they start.
     start_after_subscribers: 0
-    start_after_reference: false
-    start_after_reference_subscribers: 0
+    start_after_clock_subscribers: 0
+    start_after_command_publishers: 0
+    start_timeout: 0.0            # [s] wall clock: a gate still closed then is an error; 0: wait
+    # ROS graph only: lockstep steps to t + dt once the command stamped t is in (run_sil.sh
+    # and the SIL launch set it); false steps on the wall clock at real_time_factor.
+    lockstep: false
+    lockstep_timeout: 10.0        # [s] wall clock, lockstep only: a silent stack is an error
+    publish_clock: true           # false: a stand-in vehicle driver (no /clock, ROS stamps)
 
     # Coefficients of seed eq. (3), derived from Table 2 by
     # `python3 -m auv_sim_node.hydrodynamics` (see src/auv_sim_node/doc/vehicle_parameters.md).

@@ -1,4 +1,5 @@
-"""Packaging of the workspace, checked the way colcon and rosdep read it.
+"""
+Packaging of the workspace, checked the way colcon and rosdep read it.
 
 colcon falls back to a plain Python package when a package.xml does not parse, and builds it
 without complaint; these checks make such a break fail the test run instead.

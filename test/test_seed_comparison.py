@@ -1,4 +1,5 @@
-"""The seed's headline result on the full 600 s mission, as ``scripts/compare.sh`` gives it.
+"""
+The seed's headline result on the full 600 s mission, as ``scripts/compare.sh`` gives it.
 
 Table 3 of the seed: under the eq. (23) disturbance (from 100 s) and parametric uncertainty,
 LARC has the lowest total MAE and MSE, then ARC, RC and PID, and one learning iteration cuts

@@ -1,4 +1,5 @@
-"""The software-in-the-loop stack end to end on a shortened route, with no ROS installed.
+"""
+The software-in-the-loop stack end to end on a shortened route, with no ROS installed.
 
 Plant, guidance and controller cores run in the embedded runner, which records real bags;
 the learner reads them and writes profiles; the metrics come from the bags. This is also

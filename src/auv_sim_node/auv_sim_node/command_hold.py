@@ -1,4 +1,5 @@
-"""Zero-order hold of the wrench command between control messages.
+"""
+Zero-order hold of the wrench command between control messages.
 
 The simulator applies the last valid command at every step: zero before the first one, and
 the previous valid one when a command carrying NaN or inf arrives (a broken controller must

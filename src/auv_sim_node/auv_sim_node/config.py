@@ -1,4 +1,5 @@
-"""Parameters of the simulator: the schema the node declares and the runners load.
+"""
+Parameters of the simulator: the schema the node declares and the runners load.
 
 The schema is the single list of the simulator's parameters, with defaults, units and
 ranges; ``config/auv_sim.yaml`` sets them for the seed's scenario. :func:`build_plant` turns
@@ -16,6 +17,7 @@ from auv_sim_node.disturbance import CHANNELS, CompositeDisturbance, SEED_COMPON
 from auv_sim_node.hydrodynamics import derive_vehicle_parameters, rounded
 from auv_sim_node.plant import Plant
 from auv_sim_node.sensor_noise import NoiseLevels, OdometryNoise
+from auv_sim_node.stepping import StartGate
 from auv_sim_node.vehicle import VehicleParameters
 from larc_common.params import ParameterError, ParamSpec, ParamValue
 from larc_common.state import Eta, Nu
@@ -54,12 +56,27 @@ def _schema() -> tuple[ParamSpec, ...]:
         ParamSpec('publish_tf', True, 'broadcast odom -> base_link and the static frames'),
         ParamSpec('start_after_subscribers', 0,
                   'ROS node only: hold the clock at 0 until auv/odometry has this many '
-                  'subscribers (guidance, controller, recorder)', 0, 100),
-        ParamSpec('start_after_reference', False,
-                  'ROS node only: also hold until auv/reference has a publisher'),
-        ParamSpec('start_after_reference_subscribers', 0,
-                  'ROS node only: also hold until auv/reference has this many subscribers '
-                  '(guidance, recorder), so the bag holds the first reference', 0, 100),
+                  'matched subscriptions (guidance, controller, recorder)', 0, 100),
+        ParamSpec('start_after_clock_subscribers', 0,
+                  'ROS node only: also hold until /clock has this many matched subscriptions '
+                  '(one per node on sim time, plus the trajectory publisher and the recorder)',
+                  0, 100),
+        ParamSpec('start_after_command_publishers', 0,
+                  'ROS node only: also hold until auv/wrench_command has this many matched '
+                  'publishers (the controller)', 0, 100),
+        ParamSpec('start_timeout', 0.0,
+                  'ROS node only: end with an error naming what is missing when the start '
+                  'gate is still closed after this long on the wall clock [s]; 0: wait',
+                  0.0, 3600.0),
+        ParamSpec('lockstep', False,
+                  'ROS node only: step to t + dt only once the wrench command stamped t has '
+                  'arrived, as fast as the stack answers (real_time_factor is then unused)'),
+        ParamSpec('lockstep_timeout', 10.0,
+                  'ROS node only, lockstep: wall-clock wait for a command before the node '
+                  'ends with an error [s]', 0.01, 3600.0),
+        ParamSpec('publish_clock', True,
+                  'ROS node only: publish /clock and stamp with simulation time; false makes '
+                  'it a stand-in vehicle driver: no /clock, stamps on the ROS clock'),
         ParamSpec('disturbance.enabled', True, 'apply the seed eq. (23) disturbance'),
         ParamSpec('disturbance.onset', 100.0, 'trial time the disturbance starts [s]',
                   0.0, 1e6),
@@ -103,36 +120,22 @@ class SimConfig:
     initial_nu: Nu
     publish_tf: bool
     start_after_subscribers: int
-    start_after_reference: bool
-    start_after_reference_subscribers: int
+    start_after_clock_subscribers: int
+    start_after_command_publishers: int
+    start_timeout: float
+    lockstep: bool
+    lockstep_timeout: float
+    publish_clock: bool
     vehicle: VehicleParameters
     disturbance: CompositeDisturbance
     noise: NoiseLevels | None
     noise_seed: int
 
     @property
-    def holds_start(self) -> bool:
-        """Whether the ROS node holds the clock at 0 until the stack is up."""
-        return (self.start_after_subscribers > 0 or self.start_after_reference
-                or self.start_after_reference_subscribers > 0)
-
-    def start_gate_open(self, odometry_subscribers: int, reference_publishers: int,
-                        reference_subscribers: int) -> bool:
-        """Whether the graph the ROS node sees is up enough to start the trial."""
-        return (odometry_subscribers >= self.start_after_subscribers
-                and (not self.start_after_reference or reference_publishers > 0)
-                and reference_subscribers >= self.start_after_reference_subscribers)
-
-    def describe_start_gate(self) -> str:
-        """One line saying what the node waits for."""
-        waits = []
-        if self.start_after_subscribers:
-            waits.append(f'auv/odometry has {self.start_after_subscribers} subscribers')
-        if self.start_after_reference:
-            waits.append('auv/reference a publisher')
-        if self.start_after_reference_subscribers:
-            waits.append(f'auv/reference {self.start_after_reference_subscribers} subscribers')
-        return 'holding t = 0 until ' + ' and '.join(waits)
+    def start_gate(self) -> StartGate:
+        """Return the matched connections the ROS node waits for before trial time 0."""
+        return StartGate(self.start_after_subscribers, self.start_after_clock_subscribers,
+                         self.start_after_command_publishers)
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParamValue]) -> SimConfig:
@@ -161,6 +164,9 @@ class SimConfig:
                                            for name in VehicleParameters.names()})
         except ValueError as exc:
             raise ParameterError(str(exc)) from exc
+        if v['lockstep'] and not v['publish_clock']:
+            raise ParameterError('lockstep needs publish_clock: true (the stack must follow '
+                                 "the simulator's /clock); set one of them false")
         noise = None
         if v['sensor_noise.enabled']:
             noise = NoiseLevels(position=v['sensor_noise.position_std'],
@@ -172,8 +178,11 @@ class SimConfig:
                    initial_eta=cast(Eta, eta), initial_nu=cast(Nu, nu),
                    publish_tf=v['publish_tf'],
                    start_after_subscribers=v['start_after_subscribers'],
-                   start_after_reference=v['start_after_reference'],
-                   start_after_reference_subscribers=v['start_after_reference_subscribers'],
+                   start_after_clock_subscribers=v['start_after_clock_subscribers'],
+                   start_after_command_publishers=v['start_after_command_publishers'],
+                   start_timeout=v['start_timeout'],
+                   lockstep=v['lockstep'], lockstep_timeout=v['lockstep_timeout'],
+                   publish_clock=v['publish_clock'],
                    vehicle=vehicle,
                    disturbance=CompositeDisturbance(components,
                                                     onset=v['disturbance.onset'],

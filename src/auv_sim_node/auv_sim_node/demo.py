@@ -1,4 +1,5 @@
-"""Plant-only demonstration: the simulated vehicle under a minimal attitude autopilot.
+"""
+Plant-only demonstration: the simulated vehicle under a minimal attitude autopilot.
 
 The vehicle starts at the seed's initial state, holds its depth and heading under constant
 thrust for the first half of the run, then turns at a constant yaw rate; the seed's

@@ -1,4 +1,5 @@
-"""The composite current and wave disturbance of seed eq. (23).
+"""
+The composite current and wave disturbance of seed eq. (23).
 
 Each of the five channels (X, Y, Z [N], M, N [N m] in the body frame) is a sum of sinusoids
 ``A sin(omega t + phi)`` in the trial time ``t``; a cosine term is a sine with
@@ -39,7 +40,8 @@ SEED_COMPONENTS: dict[str, tuple[Sinusoid, ...]] = {
 
 
 class CompositeDisturbance:
-    """Sum-of-sinusoids disturbance per channel, switched on at ``onset`` seconds.
+    """
+    Sum-of-sinusoids disturbance per channel, switched on at ``onset`` seconds.
 
     Parameters
     ----------
@@ -49,6 +51,7 @@ class CompositeDisturbance:
         Trial time from which the disturbance acts [s].
     enabled
         False makes every value zero.
+
     """
 
     def __init__(self, components: dict[str, tuple[Sinusoid, ...]] | None = None, *,

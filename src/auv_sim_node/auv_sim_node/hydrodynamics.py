@@ -1,4 +1,5 @@
-"""Derivation of the vehicle coefficients from the seed's Table 2.
+"""
+Derivation of the vehicle coefficients from the seed's Table 2.
 
 The seed paper gives no hydrodynamic coefficients, only the hull: 396 x 300 x 122 mm, 4 kg,
 39.2 N buoyancy, neutrally buoyant. This module turns those numbers, plus a short list of
@@ -39,7 +40,8 @@ from auv_sim_node.vehicle import VehicleParameters
 
 @dataclass(frozen=True)
 class HullDescription:
-    """Table 2 of the seed plus the assumptions of the derivation (SI units).
+    """
+    Table 2 of the seed plus the assumptions of the derivation (SI units).
 
     Attributes
     ----------
@@ -68,6 +70,7 @@ class HullDescription:
         The route speed of the seed's side-wall helix, 9.7 m x 2 pi / 45 s = 1.354 m/s.
     top_speed
         2.0 m/s, about 1.5 x the route speed: the speed the maximum thrust sustains.
+
     """
 
     mass: float = 4.0
@@ -89,7 +92,8 @@ class HullDescription:
 
 
 def lamb_k_factors(a: float, b: float) -> tuple[float, float, float]:
-    """Lamb's added-mass factors ``(k1, k2, k')`` of a prolate spheroid, semi-axes a > b.
+    """
+    Lamb's added-mass factors ``(k1, k2, k')`` of a prolate spheroid, semi-axes a > b.
 
     With eccentricity ``e = sqrt(1 - (b/a)^2)`` (Fossen 2021, Sec. 8.4.2)::
 

@@ -1,4 +1,5 @@
-"""The 5-DOF plant of the underactuated torpedo AUV: seed eqs. (1)-(3), integrated by RK4.
+"""
+The 5-DOF plant of the underactuated torpedo AUV: seed eqs. (1)-(3), integrated by RK4.
 
 State ``eta = (x, y, z, theta, psi)`` (NED position [m], pitch and yaw [rad]) and
 ``nu = (u, v, w, q, r)`` (FSD body velocities [m/s], pitch and yaw rates [rad/s]); inputs
@@ -59,7 +60,8 @@ class PlantError(RuntimeError):
 
 @dataclass(frozen=True, slots=True)
 class AppliedInput:
-    """What acted on the vehicle over the last step.
+    """
+    What acted on the vehicle over the last step.
 
     Attributes
     ----------
@@ -67,6 +69,7 @@ class AppliedInput:
         Actuator output at the end of the step (after saturation and lag) [N, N m, N m].
     saturated
         Per actuator, whether the last command exceeded its limit and was clipped.
+
     """
 
     tau: tuple[float, float, float]
@@ -75,7 +78,8 @@ class AppliedInput:
 
 def rates(p: VehicleParameters, eta: Eta, nu: Nu, tau: tuple[float, float, float],
           tau_d: Wrench5) -> tuple[Eta, Nu]:
-    """Return the time derivatives ``(eta', nu')`` of eqs. (1) and (3).
+    """
+    Return the time derivatives ``(eta', nu')`` of eqs. (1) and (3).
 
     ``tau`` is the actuator output (thrust [N], pitch and yaw moments [N m]) and ``tau_d``
     the disturbance in the five channels; no saturation is applied here.
@@ -121,7 +125,8 @@ def kinetic_energy(p: VehicleParameters, nu: Nu) -> float:
 
 
 def potential_energy(p: VehicleParameters, eta: Eta) -> float:
-    """Hydrostatic potential [J], zero at the surface level attitude.
+    """
+    Hydrostatic potential [J], zero at the surface level attitude.
 
     ``V = -(W - B) z + (z_G W - z_B B)(1 - cos(theta))``: net weight sinking along NED z,
     and the pendulum of the metacentric height in pitch.
@@ -131,7 +136,8 @@ def potential_energy(p: VehicleParameters, eta: Eta) -> float:
 
 
 class Plant:
-    """Fixed-step RK4 simulation of the vehicle.
+    """
+    Fixed-step RK4 simulation of the vehicle.
 
     Parameters
     ----------
@@ -145,6 +151,7 @@ class Plant:
         External disturbance ``tau_d(t)``; None for none.
     eta0, nu0, t0
         Initial state and time [s].
+
     """
 
     def __init__(self, vehicle: VehicleParameters, *, dt: float = 0.01,
@@ -188,18 +195,18 @@ class Plant:
 
     @property
     def t(self) -> float:
-        """Simulation time [s] (``t0 + k dt``, free of accumulated rounding)."""
+        """Return the simulation time [s] (``t0 + k dt``, free of accumulated rounding)."""
         return self._t0 + self._steps * self.dt
 
     @property
     def eta(self) -> Eta:
-        """Current pose ``(x, y, z, theta, psi)``."""
+        """Return the current pose ``(x, y, z, theta, psi)``."""
         x = self._x
         return (x[0], x[1], x[2], x[3], x[4])
 
     @property
     def nu(self) -> Nu:
-        """Current body velocity ``(u, v, w, q, r)``."""
+        """Return the current body velocity ``(u, v, w, q, r)``."""
         x = self._x
         return (x[5], x[6], x[7], x[8], x[9])
 
@@ -209,7 +216,7 @@ class Plant:
 
     @property
     def applied(self) -> AppliedInput:
-        """The actuator output and saturation flags of the last step."""
+        """Return the actuator output and saturation flags of the last step."""
         return AppliedInput(tau=self._tau, saturated=self._saturated)
 
     def disturbance_at(self, t: float) -> Wrench5:
@@ -223,7 +230,8 @@ class Plant:
         return value
 
     def step(self, tau1: float, tau2: float, tau3: float) -> None:
-        """Advance one step ``dt`` holding the command ``(tau1, tau2, tau3)``.
+        """
+        Advance one step ``dt`` holding the command ``(tau1, tau2, tau3)``.
 
         The command is saturated to the actuator limits; a non-finite command raises
         ValueError (the node filters those before they get here).
@@ -233,6 +241,7 @@ class Plant:
         PlantError
             If the state becomes non-finite or the pitch reaches pi/2, where the 5-DOF
             kinematics are singular.
+
         """
         isfinite = math.isfinite
         if not (isfinite(tau1) and isfinite(tau2) and isfinite(tau3)):

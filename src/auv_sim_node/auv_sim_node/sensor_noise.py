@@ -10,7 +10,8 @@ from larc_common.state import VehicleState
 
 @dataclass(frozen=True)
 class NoiseLevels:
-    """Standard deviations of the odometry noise.
+    """
+    Standard deviations of the odometry noise.
 
     Attributes
     ----------
@@ -22,6 +23,7 @@ class NoiseLevels:
         On u, v, w [m/s].
     angular_velocity
         On q, r [rad/s].
+
     """
 
     position: float = 0.0

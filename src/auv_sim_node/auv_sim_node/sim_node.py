@@ -1,17 +1,30 @@
-"""ROS 2 node of the plant simulator: parameters, QoS, timer and messages around the cores.
+"""
+ROS 2 node of the plant simulator: parameters, QoS, timers and messages around the cores.
 
-The node owns time. Every ``dt / real_time_factor`` seconds of steady (wall) time it steps
-the plant by ``dt`` with the command it holds and publishes ``/clock``, ``auv/odometry``
-(``odom_ned`` / ``base_link_fsd``), ``auv/disturbance`` and the TF of the vehicle. Its own
-timer runs on the steady clock, so it keeps going whether or not ``use_sim_time`` is set
-for it.
+The node owns time. It publishes ``/clock``, ``auv/odometry`` (``odom_ned`` /
+``base_link_fsd``), ``auv/disturbance`` and the vehicle's TF for each state, and steps the
+plant by ``dt`` with the command it holds:
+
+- in lockstep (``lockstep: true``, what ``run_sil.sh`` runs) when the wrench command stamped
+  with the published state arrives, so the graph flies the embedded runner's loop as fast as
+  the nodes answer; a stack that stops answering ends the node with an error;
+- otherwise every ``dt / real_time_factor`` seconds of steady (wall) time, whether or not a
+  new command came, as a vehicle's loop runs.
+
+With ``publish_clock: false`` it stands in for a vehicle driver: no ``/clock``, and stamps
+on the ROS clock (wall time) from the trial's start. TF needs ``tf2_msgs``, which the
+Jazzy wheels from the Python package registry lack: without it the node says once that TF
+is off and publishes everything else.
 """
 
 from __future__ import annotations
 
+import time
+
 from auv_sim_node.command_hold import CommandHold
 from auv_sim_node.config import build_noise, build_plant, NODE_NAME, SCHEMA, SimConfig
 from auv_sim_node.plant import PlantError
+from auv_sim_node.stepping import Lockstep, LockstepTimeoutError
 from geometry_msgs.msg import WrenchStamped
 from larc_common import conversions as cv
 from larc_common import topics
@@ -22,11 +35,13 @@ from larc_common.rclpy_adapters import (
     run_node,
     WARN_PERIOD_S,
 )
+from larc_common.state import VehicleState
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from tf2_ros import StaticTransformBroadcaster, TransformBroadcaster
+
+_GATE_POLL_S = 0.01  # steady period of the start gate and lockstep timeout checks [s]
 
 
 class AuvSimNode(Node):
@@ -39,34 +54,58 @@ class AuvSimNode(Node):
         self._noise = build_noise(self._config)
         self._hold = CommandHold()
         self._types = cv.message_types_from_rclpy()
+        config = self._config
 
-        self._clock_pub = self.create_publisher(
-            ClockMsg, topics.CLOCK.name, qos_profile(topics.CLOCK.qos))
+        self._clock_pub = (self.create_publisher(ClockMsg, topics.CLOCK.name,
+                                                 qos_profile(topics.CLOCK.qos))
+                           if config.publish_clock else None)
         self._odom_pub = self.create_publisher(
             Odometry, topics.ODOMETRY.name, qos_profile(topics.ODOMETRY.qos))
         self._disturbance_pub = self.create_publisher(
             WrenchStamped, topics.DISTURBANCE.name, qos_profile(topics.DISTURBANCE.qos))
-        self.create_subscription(WrenchStamped, topics.WRENCH_COMMAND.name, self._on_command,
-                                 qos_profile(topics.WRENCH_COMMAND.qos))
-        self._tf: TransformBroadcaster | None = None
-        if self._config.publish_tf:
-            self._tf = TransformBroadcaster(self)
-            # One call with both: the Python static broadcaster latches only its last message.
-            self._static_tf = StaticTransformBroadcaster(self)
-            self._static_tf.sendTransform(cv.static_frame_transforms(self._types))
+        self._command_sub = self.create_subscription(
+            WrenchStamped, topics.WRENCH_COMMAND.name, self._on_command,
+            qos_profile(topics.WRENCH_COMMAND.qos))
+        self._tf_pub = None
+        if config.publish_tf:
+            missing = cv.missing_message_packages(self._types)
+            if missing:
+                self.get_logger().warning(
+                    f'TF is off: {", ".join(missing)} is not installed (the ROS 2 Jazzy '
+                    'wheels from the Python package registry lack it); auv/odometry carries '
+                    'the same pose. Install ros-jazzy-tf2-msgs for TF')
+            else:
+                self._tf_pub = self.create_publisher(self._types.TFMessage, topics.TF.name,
+                                                     qos_profile(topics.TF.qos))
+                # One message with both: a latched topic keeps only the last one.
+                self._tf_static_pub = self.create_publisher(
+                    self._types.TFMessage, topics.TF_STATIC.name,
+                    qos_profile(topics.TF_STATIC.qos))
+                self._tf_static_pub.publish(self._types.TFMessage(
+                    transforms=cv.static_frame_transforms(self._types)))
 
-        self._started = not self._config.holds_start
-        if not self._started:
-            self.get_logger().info(self._config.describe_start_gate())
-        period = self._config.dt / self._config.real_time_factor
-        self._timer = self.create_timer(period, self._on_tick,
-                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self._publish()
-        disturbance = self._config.disturbance
+        self._gate = config.start_gate
+        self._created = time.monotonic()
+        self._started = False
+        self._stamp_offset = 0.0  # ROS time of trial time 0 without /clock [s]
+        self._lockstep = Lockstep(config.lockstep_timeout) if config.lockstep else None
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # Steady timers: the node owns /clock and must not wait on it.
+        self._gate_timer = self.create_timer(_GATE_POLL_S, self._on_gate_poll, clock=steady)
+        self._step_timer = None
+        if self._lockstep is None:
+            self._step_timer = self.create_timer(config.dt / config.real_time_factor,
+                                                 self._on_tick, clock=steady)
+        if self._gate.holds:
+            self.get_logger().info('holding t = 0 until ' + ', '.join(
+                self._gate.missing(0, 0, 0)) + ' are matched')
+        disturbance = config.disturbance
         onset = f'from t = {disturbance.onset:.1f} s' if disturbance.enabled else 'off'
+        pace = ('lockstep with the controller' if config.lockstep
+                else f'real-time factor {config.real_time_factor}')
         self.get_logger().info(
-            f'simulating at dt = {self._config.dt} s, real-time factor '
-            f'{self._config.real_time_factor}, disturbance {onset}')
+            f'simulating at dt = {config.dt} s, {pace}, disturbance {onset}'
+            + ('' if config.publish_clock else ', as a vehicle driver on the ROS clock'))
 
     def _on_command(self, msg: WrenchStamped) -> None:
         try:
@@ -79,22 +118,37 @@ class AuvSimNode(Node):
             self.get_logger().warning(
                 f'refused a non-finite wrench command {command} ({self._hold.refused} so '
                 'far); holding the last valid command', throttle_duration_sec=WARN_PERIOD_S)
+        if self._lockstep is not None and self._lockstep.on_command(
+                cv.nanoseconds(msg.header.stamp)):
+            self._step()
 
-    def _graph_ready(self) -> bool:
-        ready = self._config.start_gate_open(self._odom_pub.get_subscription_count(),
-                                             self.count_publishers(topics.REFERENCE.name),
-                                             self.count_subscribers(topics.REFERENCE.name))
-        if ready:
-            self.get_logger().info('the stack is up: starting the trial at t = 0')
-        return ready
+    def _on_gate_poll(self) -> None:
+        if self._started:
+            if self._lockstep is not None:
+                self._lockstep.check(time.monotonic())
+            return
+        missing = self._gate.missing(self._odom_pub.get_subscription_count(),
+                                     0 if self._clock_pub is None
+                                     else self._clock_pub.get_subscription_count(),
+                                     self._command_sub.get_publisher_count())
+        if missing:
+            self._gate.check(missing, time.monotonic() - self._created,
+                             self._config.start_timeout)
+            self.get_logger().info('waiting for ' + ', '.join(missing),
+                                   throttle_duration_sec=WARN_PERIOD_S)
+            return
+        self._started = True
+        if self._gate.holds:
+            self.get_logger().info('the stack is connected: starting the trial at t = 0')
+        if self._clock_pub is None:
+            self._stamp_offset = self.get_clock().now().nanoseconds * 1e-9
+        self._publish()
 
     def _on_tick(self) -> None:
-        if not self._started:
-            # Hold the clock at 0 (republishing the initial state for late joiners) until
-            # the stack is up, so the trial and its bag start at trial time 0.
-            self._started = self._graph_ready()
-            self._publish()
-            return
+        if self._started:
+            self._step()
+
+    def _step(self) -> None:
         command = self._hold.command
         self._plant.step(command.tau1, command.tau2, command.tau3)
         self._publish()
@@ -103,27 +157,37 @@ class AuvSimNode(Node):
         types, plant = self._types, self._plant
         truth = plant.state()
         measured = truth if self._noise is None else self._noise.apply(truth)
-        self._clock_pub.publish(cv.clock_msg(types, truth.t))
+        stamp = self._stamp_offset + truth.t
+        if self._stamp_offset:
+            measured = VehicleState(t=stamp, eta=measured.eta, nu=measured.nu)
+        if self._clock_pub is not None:
+            self._clock_pub.publish(cv.clock_msg(types, stamp))
         if self._noise is None:
             odometry = cv.odometry_msg(types, measured)
         else:
             odometry = cv.odometry_msg(types, measured,
                                        pose_variance=self._noise.levels.pose_variance(),
                                        twist_variance=self._noise.levels.twist_variance())
+        if self._lockstep is not None:
+            # Before the publication: the command may come back before publish() returns.
+            self._lockstep.published(cv.nanoseconds(odometry.header.stamp), time.monotonic())
         self._odom_pub.publish(odometry)
         self._disturbance_pub.publish(
-            cv.disturbance_msg(types, truth.t, plant.disturbance_at(truth.t)))
-        if self._tf is not None:
-            self._tf.sendTransform(cv.body_transform(types, measured))
+            cv.disturbance_msg(types, stamp, plant.disturbance_at(truth.t)))
+        if self._tf_pub is not None:
+            self._tf_pub.publish(types.TFMessage(
+                transforms=[cv.body_transform(types, measured)]))
 
 
 def main(args: list[str] | None = None) -> None:
-    """Run the simulator node until shutdown.
-
-    Exits with status 1, after a one-line message, on a bad parameter or when the vehicle
-    leaves the model's domain.
     """
-    run_node(NODE_NAME, AuvSimNode, args=args, errors=(ParameterError, PlantError))
+    Run the simulator node until shutdown.
+
+    Exits with status 1, after a one-line message, on a bad parameter, when the vehicle
+    leaves the model's domain, or when the stack stops answering in lockstep.
+    """
+    run_node(NODE_NAME, AuvSimNode, args=args,
+             errors=(ParameterError, PlantError, LockstepTimeoutError))
 
 
 if __name__ == '__main__':

@@ -1,4 +1,5 @@
-"""Coefficients of the 5-DOF model of the torpedo AUV (seed eq. (3)).
+"""
+Coefficients of the 5-DOF model of the torpedo AUV (seed eq. (3)).
 
 Units: masses [kg], inertias [kg m^2], linear damping [kg/s] (translation) and [N m s]
 (rotation), quadratic damping [kg/m] and [N m s^2], forces [N], moments [N m].
@@ -12,7 +13,8 @@ import math
 
 @dataclass(frozen=True)
 class VehicleParameters:
-    """Rigid-body plus added inertia, damping, hydrostatics and actuator limits.
+    """
+    Rigid-body plus added inertia, damping, hydrostatics and actuator limits.
 
     Attributes
     ----------
@@ -31,6 +33,7 @@ class VehicleParameters:
         buoyancy (z is down), giving the pitch moment -(z_G W - z_B B) sin(theta).
     tau1_max, tau2_max, tau3_max
         Actuator limits |tau_i| <= tau_i,max: thrust [N], pitch and yaw moments [N m].
+
     """
 
     m11: float

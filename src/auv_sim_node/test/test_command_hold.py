@@ -17,7 +17,7 @@ def test_zero_before_the_first_command_then_the_last_valid_one() -> None:
 @pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf])
 @pytest.mark.parametrize('channel', range(3))
 def test_non_finite_commands_are_refused_and_the_last_valid_one_held(bad: float,
-                                                                    channel: int) -> None:
+                                                                     channel: int) -> None:
     hold = CommandHold()
     hold.offer(WrenchCommand(3.0, 0.1, -0.1))
     values = [1.0, 1.0, 1.0]

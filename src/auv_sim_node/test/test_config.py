@@ -73,17 +73,21 @@ def test_noise_switch_builds_the_noise_generator(tmp_path: Path) -> None:
 
 def test_start_gate_waits_for_every_configured_condition(tmp_path: Path) -> None:
     shipped = SimConfig.from_values(load_parameters(SCHEMA, CONFIG, NODE_NAME))
-    assert not shipped.holds_start and shipped.start_gate_open(0, 0, 0)
-    # What the SIL launch sets: odometry to guidance, controller and recorder; a reference
-    # publisher; the reference to guidance and the recorder.
+    assert not shipped.start_gate.holds and shipped.start_gate.missing(0, 0, 0) == []
+    assert not shipped.lockstep and shipped.publish_clock
+    # What run_sil.sh sets: odometry to guidance, controller and recorder; /clock to six
+    # subscriptions; the controller's commands.
     sil = SimConfig.from_values(load_parameters(SCHEMA, _with(
-        tmp_path, '    start_after_subscribers: 3\n    start_after_reference: true\n'
-                  '    start_after_reference_subscribers: 2\n'), NODE_NAME))
-    assert sil.holds_start
-    assert not sil.start_gate_open(3, 1, 1)  # the recorder has not subscribed the reference
-    assert not sil.start_gate_open(2, 1, 2)
-    assert not sil.start_gate_open(3, 0, 2)
-    assert sil.start_gate_open(3, 1, 2) and sil.start_gate_open(4, 1, 3)
-    assert sil.describe_start_gate() == (
-        'holding t = 0 until auv/odometry has 3 subscribers and auv/reference a publisher '
-        'and auv/reference 2 subscribers')
+        tmp_path, '    start_after_subscribers: 3\n    start_after_clock_subscribers: 6\n'
+                  '    start_after_command_publishers: 1\n    lockstep: true\n'), NODE_NAME))
+    gate = sil.start_gate
+    assert gate.holds and sil.lockstep
+    assert gate.missing(3, 6, 0) == ['auv/wrench_command publishers 0/1']
+    assert gate.missing(2, 5, 1) == ['auv/odometry subscriptions 2/3', '/clock subscriptions 5/6']
+    assert gate.missing(3, 6, 1) == [] and gate.missing(4, 7, 2) == []
+
+
+def test_lockstep_needs_the_clock(tmp_path: Path) -> None:
+    with pytest.raises(ParameterError, match='lockstep needs publish_clock'):
+        SimConfig.from_values(load_parameters(SCHEMA, _with(
+            tmp_path, '    lockstep: true\n    publish_clock: false\n'), NODE_NAME))

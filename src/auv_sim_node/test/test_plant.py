@@ -104,7 +104,7 @@ def test_damping_only_removes_energy(restoring: float) -> None:
         assert energy <= previous + 1e-12
         previous = energy
     assert previous < 1e-3 * _energy(p, Plant(p, eta0=(0.0, 0.0, 0.0, 0.4, 0.0),
-                                             nu0=(1.2, 0.3, -0.2, 0.5, -0.4)))
+                                              nu0=(1.2, 0.3, -0.2, 0.5, -0.4)))
 
 
 def test_pitch_restoring_oscillates_and_decays_like_a_damped_oscillator() -> None:

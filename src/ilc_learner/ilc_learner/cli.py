@@ -1,4 +1,5 @@
-"""``learn``: the next ILC feedforward profile from a recorded trial (seed eq. (4)).
+"""
+``learn``: the next ILC feedforward profile from a recorded trial (seed eq. (4)).
 
 Between inspection runs: record the run, ``learn`` from its bag, fly the next run with the
 profile it writes. Runs anywhere (no ROS needed) and as ``ros2 run ilc_learner learn``.
@@ -15,6 +16,7 @@ import time
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial, Trial
 from ilc_learner.update import DEFAULT_GAIN, DEFAULT_LEAD_S, next_feedforward, Q_FILTERS, QFilter
+from larc_common import topics
 from larc_common.files import OutputExistsError
 from larc_common.params import load_parameters, ParameterError
 from larc_guidance.config import build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
@@ -25,7 +27,7 @@ from larc_guidance.profile import (
     ProfileMetadata,
     save_profile,
 )
-from larc_guidance.trajectory import Trajectory
+from larc_guidance.trajectory import Trajectory, TrajectoryError
 import numpy as np
 
 REFERENCE_TOLERANCE_M = 1e-3
@@ -39,6 +41,12 @@ class LearnError(ValueError):
 def check_trial(trial: Trial, trajectory: Trajectory, previous: FeedforwardProfile | None,
                 *, coverage_slack: float) -> None:
     """Refuse a trial that is too short, flew another route, or another feedforward."""
+    if trial.t[0] < 0.0 or trial.t[-1] > trajectory.duration:
+        outside = float(trial.t[0] if trial.t[0] < 0.0 else trial.t[-1])
+        raise LearnError(f'{trial.source}: {topics.REFERENCE.name} reaches trial time '
+                         f'{outside:.2f} s, outside the route [0, {trajectory.duration:.2f}] s '
+                         f'of trajectory {trajectory.trajectory_id}: learn with the guidance '
+                         'configuration the trial was flown with')
     if trial.t[0] > coverage_slack or trial.t[-1] < trajectory.duration - coverage_slack:
         raise LearnError(f'{trial.source} covers trial time {trial.t[0]:.2f}-'
                          f'{trial.t[-1]:.2f} s, but the route lasts {trajectory.duration:.2f}'
@@ -76,7 +84,7 @@ def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | No
     if previous_path is not None:
         previous = load_profile(previous_path)
         previous.require_trajectory(trajectory.trajectory_id, source=str(previous_path))
-    trial = read_trial(bag)
+    trial = read_trial(bag, duration=trajectory.duration)
     check_trial(trial, trajectory, previous, coverage_slack=max(0.05, 5.0 * dt))
     metrics = trial_metrics(trial, window) if trial.t[-1] >= window[0] else {}
     times, offsets = next_feedforward(trial, previous, duration=trajectory.duration,
@@ -145,7 +153,8 @@ def main(argv: list[str] | None = None) -> int:
                                  config=args.config, gain=args.gain,
                                  q_filter=QFilter(args.q_filter), dt=args.dt,
                                  force=args.force, lead=args.lead)
-    except (BagError, LearnError, ProfileError, ParameterError, OutputExistsError) as exc:
+    except (BagError, LearnError, ProfileError, ParameterError, TrajectoryError,
+            OutputExistsError) as exc:
         print(f'learn: {exc}', file=sys.stderr)
         return 1
     print(f'learned iteration {profile.metadata.iteration} from {args.bag} in '

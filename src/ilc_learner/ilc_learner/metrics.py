@@ -1,4 +1,5 @@
-"""Tracking metrics of a trial, as in the seed's Table 3.
+"""
+Tracking metrics of a trial, as in the seed's Table 3.
 
 Per channel: the inertial position errors ``x, y, z`` (``p - p_d`` in NED) [m] and the
 attitude errors ``psi, theta`` against the path angles [degrees], each as mean absolute error
@@ -29,12 +30,14 @@ def channel_errors(trial: Trial) -> dict[str, np.ndarray]:
 
 def trial_metrics(trial: Trial, window: tuple[float, float] = DEFAULT_WINDOW
                   ) -> dict[str, Any]:
-    """Return ``{'window_s': [t0, t1], 'mae': {...}, 'mse': {...}}`` with a ``total`` each.
+    """
+    Return ``{'window_s': [t0, t1], 'mae': {...}, 'mse': {...}}`` with a ``total`` each.
 
     Raises
     ------
     BagError
         If the trial holds no samples inside the window.
+
     """
     t0, t1 = window
     inside = (trial.t >= t0) & (trial.t <= t1)

@@ -1,4 +1,5 @@
-"""A recorded trial, read from a rosbag2 and aligned on the trial timebase.
+"""
+A recorded trial, read from a rosbag2 and aligned on the trial timebase.
 
 Works on bags from ``ros2 bag record`` on the vehicle (MCAP, the Jazzy default, or sqlite3)
 and on bags of the embedded runner alike: it needs ``auv/odometry`` and ``auv/reference``
@@ -7,6 +8,12 @@ newest reference at or before its stamp, advanced to the stamp by the guidance n
 rule (:func:`~larc_guidance.trajectory.reference_for`), and the errors are computed with
 guidance's own functions (:func:`~larc_guidance.ffc_los.serret_frenet_error`,
 :func:`~larc_guidance.ffc_los.attitude_errors`).
+
+The trial is the span of ``auv/reference``: its trial time is the references'
+``time_from_start``, not the bag's clock. A recorder of the ROS graph keeps odometry from
+before the first reference (the stack starting up, or a vehicle on wall time) and after the
+last one (the trajectory publisher stops at the route's end); that odometry is not part of
+the trial and is left out (see :func:`read_trial` for the end of the route).
 """
 
 from __future__ import annotations
@@ -32,7 +39,8 @@ class BagError(ValueError):
 
 @dataclass(frozen=True)
 class Trial:
-    """A trial on its trial timebase; arrays have one row per odometry message.
+    """
+    A trial on its trial timebase; arrays have one row per odometry message.
 
     Attributes
     ----------
@@ -51,6 +59,7 @@ class Trial:
         Whether the bag recorded the feedforward topic.
     source
         The bag path.
+
     """
 
     t: np.ndarray
@@ -89,21 +98,43 @@ def _find_topic(reader: Reader, spec: topics.TopicSpec, path: Path, *,
 
 
 def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
-               max_gap: float = 0.5) -> Trial:
-    """Read a trial from the bag directory ``path``.
+               max_gap: float = 0.5, duration: float | None = None) -> Trial:
+    """
+    Read a trial from a bag directory.
+
+    Odometry before the first reference is not part of the trial and is left out. Inside
+    the trial, odometry without a reference within ``max_reference_age`` is not paired, and
+    a hole of more than ``max_gap`` in the paired odometry refuses the bag. The trajectory
+    publisher stops at the route's end, so its last reference may be up to a publishing step
+    short of it: odometry after the last reference is paired with it as guidance would pair
+    it, within ``max_reference_age`` of it and only up to trial time ``duration`` (the
+    route's end); later odometry is left out. Without ``duration`` the trial ends at the
+    last reference. Odometry messages with the same stamp (a simulator holding t = 0
+    republishes its initial state) count once: the last one recorded, the newest at that
+    stamp, which guidance paired with the reference.
 
     Parameters
     ----------
+    path
+        The rosbag2 directory (with its ``metadata.yaml``) that ``ros2 bag record`` or the
+        embedded runner wrote.
     max_reference_age
-        Odometry whose newest reference is older than this [s] is dropped, as guidance
-        would hold back its setpoints there.
+        Largest time between an odometry stamp and the newest reference [s] for a pair.
+        Beyond it guidance holds its setpoints back, or the recorder dropped references (a
+        ROS graph's recorder under load drops a few tenths of a second of messages now and
+        then), so the odometry there is left out.
     max_gap
-        Largest gap between odometry messages [s] before the bag is refused.
+        Largest gap between paired odometry messages [s] before the bag is refused.
+    duration
+        Length of the route [s]: odometry after the last reference is paired up to this
+        trial time. None ends the trial at the last reference.
 
     Raises
     ------
     BagError
-        If ``path`` is not a bag, is corrupt or truncated, lacks the topics, or has gaps.
+        If ``path`` is not a bag, is corrupt or truncated, lacks the topics, or has gaps
+        (in the odometry, or in the references for the odometry inside the trial).
+
     """
     path = Path(path)
     if not (path / 'metadata.yaml').is_file():
@@ -148,17 +179,28 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
     if len(odometry) < 2 or not references:
         raise BagError(f'{path} holds {len(odometry)} odometry and {len(references)} '
                        'reference messages; a trial needs both throughout')
-    odometry.sort(key=lambda state: state.t)
+    # Sorting is stable and the dict keeps the last value of a key: one message per stamp,
+    # the last recorded.
+    odometry = list({state.t: state
+                     for state in sorted(odometry, key=lambda state: state.t)}.values())
     references.sort(key=lambda item: item[0])
     ref_stamps = [stamp for stamp, _ in references]
+    last = len(references) - 1
     rows: list[tuple[float, ...]] = []
+    unpaired: list[float] = []
     for state in odometry:
         index = bisect_right(ref_stamps, state.t + 1e-9) - 1
         if index < 0:
             continue
         ref_stamp, sample = references[index]
         reference = reference_for(state.t, ref_stamp, sample, max_reference_age)
-        if reference is None:
+        if index == last and state.t > ref_stamp + 1e-9:
+            # Past the last reference: the tail of a route whose last reference fell a
+            # fraction of a step short of its end, or the recording after the route.
+            if reference is None or duration is None or reference.t > duration:
+                continue
+        elif reference is None:
+            unpaired.append(state.t)
             continue
         error = serret_frenet_error(state.eta[:3], reference)
         theta_e, psi_e = attitude_errors(state.eta, state.nu, reference)
@@ -171,9 +213,13 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
     gaps = np.diff(table[:, 12])
     if np.max(gaps) > max_gap:
         at = int(np.argmax(gaps))
+        begin, end = table[at, 12], table[at + 1, 12]
+        missing = sum(1 for stamp in unpaired if begin < stamp < end)
+        cause = (f'{missing} odometry messages there have no {topics.REFERENCE.name} within '
+                 f'{max_reference_age} s' if missing else 'no odometry was recorded there')
         raise BagError(f'{path} has a {gaps[at]:.2f} s gap in the paired odometry at trial '
-                       f'time {table[at, 0]:.2f} s (limit {max_gap} s); the trial cannot be '
-                       'learned from')
+                       f'time {table[at, 0]:.2f} s (limit {max_gap} s; {cause}); the trial '
+                       'cannot be learned from')
     if np.any(np.diff(table[:, 0]) <= 0.0):
         raise BagError(f'{path}: the trial time of the reference does not increase; the bag '
                        'mixes several trials')

@@ -1,4 +1,5 @@
-"""The ILC update of seed eq. (4) with a zero-phase Q-filter.
+"""
+The ILC update of seed eq. (4) with a zero-phase Q-filter.
 
 Offline, between trials::
 
@@ -96,7 +97,8 @@ DEFAULT_LEAD_S = 0.75
 def next_feedforward(trial: Trial, previous: FeedforwardProfile | None, *, duration: float,
                      gain: float, q_filter: QFilter, dt: float,
                      lead: float = DEFAULT_LEAD_S) -> tuple[np.ndarray, np.ndarray]:
-    """Return ``(times, offsets)`` of ``eta_ILC,j+1`` on the grid of ``dt`` [s] over the route.
+    """
+    Return ``(times, offsets)`` of ``eta_ILC,j+1`` on the grid of ``dt`` [s] over the route.
 
     The error is read ``lead`` seconds ahead (held at its last value past the trial's end).
     """

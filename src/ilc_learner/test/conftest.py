@@ -26,49 +26,75 @@ def guidance_config(path: Path, trajectory: NetCageSpiral = SHORT) -> Path:
     return path
 
 
+OUTSIDE_OFFSET = (0.2, -0.3, 0.4)
+"""Serret-Frenet offset [m] of the odometry a bag holds outside the trial."""
+
+
 def write_trial_bag(path: Path, *, offset=(0.0, 0.1, -0.05), trajectory=SHORT,
                     storage: str = 'mcap', until: float | None = None,
                     gap: tuple[float, float] | None = None, feedforward=None,
-                    skip_topics=(), dt: float = 0.01) -> Path:
-    """Record a trial whose vehicle sits at a fixed Serret-Frenet offset from the path.
+                    skip_topics=(), dt: float = 0.01, start: float = 0.0,
+                    before: float = 0.0, after: float = 0.0,
+                    references_until: float | None = None,
+                    reference_gap: tuple[float, float] | None = None,
+                    held_start: int = 0) -> Path:
+    """
+    Record a trial whose vehicle sits at a fixed Serret-Frenet offset from the path.
 
     ``offset`` may be a function of t. ``feedforward`` (a function of t) is recorded as the
-    applied eta_ILC.
+    applied eta_ILC. Trial time 0 is ROS time ``start`` [s]. As the ROS graph's recorder
+    does, the bag may hold odometry without references ``before`` trial time 0 and ``after``
+    the end [s], the vehicle then at :data:`OUTSIDE_OFFSET` from the route's ends; the
+    references may stop at ``references_until`` while the odometry goes on to the end, or
+    miss inside ``reference_gap`` (trial time [s]); and ``held_start`` copies of odometry
+    stamped at trial time 0 (at :data:`OUTSIDE_OFFSET`) may precede the trial, as from a
+    simulator holding its clock until the stack is up.
     """
     end = trajectory.duration if until is None else until
+    last_reference = end if references_until is None else references_until
+
     with BagRecorder(path, TRIAL_TOPICS, storage=storage) as bag:
-        for k in range(round(end / dt) + 1):
+
+        def odometry(t: float, e) -> object:
+            sample = trajectory.sample(min(max(t, 0.0), trajectory.duration))
+            rows = np.array(frenet_rotation(sample.theta_d, sample.psi_d))
+            position = np.array(sample.position) + rows.T @ np.array(e)
+            return cv.odometry_msg(bag.types, VehicleState(
+                t=start + t, eta=(*position, sample.theta_d + 0.01, sample.psi_d - 0.02),
+                nu=(sample.speed, 0.0, 0.0, 0.0, 0.0)))
+
+        for _ in range(held_start):
+            bag.write(topics.ODOMETRY, odometry(0.0, OUTSIDE_OFFSET), round(start * 1e9))
+        for k in range(-round(before / dt), round((end + after) / dt) + 1):
             t = k * dt
             if gap is not None and gap[0] < t < gap[1]:
                 continue
-            stamp = round(t * 1e9)
-            sample = trajectory.sample(t)
-            e = offset(t) if callable(offset) else offset
-            rows = np.array(frenet_rotation(sample.theta_d, sample.psi_d))
-            position = np.array(sample.position) + rows.T @ np.array(e)
-            state = VehicleState(t=t, eta=(*position, sample.theta_d + 0.01,
-                                           sample.psi_d - 0.02),
-                                 nu=(sample.speed, 0.0, 0.0, 0.0, 0.0))
-            bag.write(topics.CLOCK, cv.clock_msg(bag.types, t), stamp)
-            if 'reference' not in skip_topics:
-                bag.write(topics.REFERENCE, reference_msg(bag.types, t, sample), stamp)
+            stamp = round((start + t) * 1e9)
+            inside = 0.0 <= t <= end + 1e-9
+            bag.write(topics.CLOCK, cv.clock_msg(bag.types, start + t), stamp)
+            referenced = inside and t <= last_reference + 1e-9 and not (
+                reference_gap is not None and reference_gap[0] < t < reference_gap[1])
+            if referenced and 'reference' not in skip_topics:
+                bag.write(topics.REFERENCE, reference_msg(bag.types, start + t,
+                                                          trajectory.sample(t)), stamp)
             if 'odometry' not in skip_topics:
-                bag.write(topics.ODOMETRY, cv.odometry_msg(bag.types, state), stamp)
-            if feedforward is not None:
+                e = (offset(t) if callable(offset) else offset) if inside else OUTSIDE_OFFSET
+                bag.write(topics.ODOMETRY, odometry(t, e), stamp)
+            if referenced and feedforward is not None:
                 bag.write(topics.FEEDFORWARD, cv.vector3_msg(
-                    bag.types, t, topics.FRAME_PATH, tuple(feedforward(t))), stamp)
+                    bag.types, start + t, topics.FRAME_PATH, tuple(feedforward(t))), stamp)
     return path
 
 
 @pytest.fixture
 def config_file(tmp_path: Path) -> Path:
-    """The guidance configuration of the short test route."""
+    """Return the guidance configuration of the short test route."""
     return guidance_config(tmp_path / 'guidance.yaml')
 
 
 @pytest.fixture
 def bags():
-    """The bag and configuration builders of this module."""
+    """Return the bag and configuration builders of this module."""
     from types import SimpleNamespace
 
     return SimpleNamespace(write=write_trial_bag, config=guidance_config, route=SHORT)

@@ -17,7 +17,7 @@ SHORT = NetCageSpiral(spiral_duration=10.0, helix_duration=20.0, spiral_turn_rat
 
 @pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
 def test_trial_errors_are_the_serret_frenet_offsets(tmp_path: Path, storage: str,
-                                                   bags) -> None:
+                                                    bags) -> None:
     bag = bags.write(tmp_path / 'bag', storage=storage)
     trial = read_trial(bag)
     assert trial.t[0] == 0.0 and trial.t[-1] == pytest.approx(SHORT.duration)
@@ -95,8 +95,15 @@ BAD_BAGS = {
     'truncated': ({}, 'corrupt or truncated'),
     'no reference': ({'skip_topics': ('reference',)}, r'3001 odometry and 0 reference'),
     'short': ({'until': 20.0}, r'covers trial time 0.00-20.00 s, but the route lasts 30.00 s'),
-    'gap': ({'gap': (12.0, 14.0)}, r'2.0\d s gap .* at trial time 1[12].\d\d s'),
+    'gap': ({'gap': (12.0, 14.0)},
+            r'2.0\d s gap .* at trial time 1[12].\d\d s .*no odometry was recorded there'),
     'other route': ({'trajectory': OTHER_CAGE}, 'does not follow trajectory'),
+    'longer route': ({'trajectory': NetCageSpiral(spiral_duration=10.0, helix_duration=25.0,
+                                                  spiral_turn_rate=0.3, depth_span=2.0)},
+                     r'auv/reference reaches trial time 35.00 s, outside the route'),
+    'reference gap': ({'reference_gap': (12.0, 12.8)},
+                      r'0.[56]\d s gap .* at trial time 12.[12]\d s \(limit 0.5 s; \d+ odometry '
+                      r'messages there have no auv/reference within 0.2 s\)'),
     'unknown feedforward': ({'feedforward': lambda t: (0.0, 0.01, 0.0)},
                             'flown with a different feedforward.*--previous'),
 }

@@ -1,4 +1,5 @@
-"""The embedded lockstep runner: the stack's cores in one process, no ROS needed.
+"""
+The embedded lockstep runner: the stack's cores in one process, no ROS needed.
 
 Every control step ``dt`` (0.01 s) it does what the ROS graph does, in the graph's order:
 the simulator publishes the clock and the odometry of time ``t``; the trajectory publisher
@@ -14,7 +15,7 @@ since building and serialising message objects would cost more than the simulati
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 import math
 from pathlib import Path
@@ -27,7 +28,7 @@ from auv_sim_node.config import SCHEMA as SIM_SCHEMA
 from larc_common import cdr, frames, topics
 from larc_common import conversions as cv
 from larc_common.bag import BagRecorder
-from larc_common.params import load_parameters, ParameterError
+from larc_common.params import load_parameters, ParameterError, ParamValue
 from larc_common.state import VehicleState
 from larc_dynamics_ctrl.config import build_controller, CONTROLLER_TYPES
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
@@ -50,10 +51,10 @@ RECORDED_TOPICS = topics.TRIAL_TOPICS
 """What the runner records, as ``ros2 bag record`` of the graph's topics would."""
 
 
-
 @dataclass(frozen=True)
 class TrialSettings:
-    """One trial of the embedded runner.
+    """
+    One trial of the embedded runner.
 
     Attributes
     ----------
@@ -74,6 +75,7 @@ class TrialSettings:
         model, ARC's initial estimate) are the configured ones times ``1 - model_error``,
         while the simulated vehicle keeps its true values (the seed's Table 3 is "under
         parametric uncertainty"; 0.3 is a 30 % underestimate).
+
     """
 
     controller_type: str = 'arc'
@@ -89,7 +91,8 @@ class TrialSettings:
 
 @dataclass(frozen=True)
 class TrialResult:
-    """What a trial produced and what it cost.
+    """
+    What a trial produced and what it cost.
 
     Attributes
     ----------
@@ -105,6 +108,7 @@ class TrialResult:
         Messages recorded.
     saturated_steps
         Steps in which each actuator saturated.
+
     """
 
     bag: Path | None
@@ -117,7 +121,7 @@ class TrialResult:
 
     @property
     def real_time_factor(self) -> float:
-        """Simulated seconds per wall-clock second."""
+        """Return the simulated seconds per wall-clock second."""
         return self.simulated_s / self.wall_s if self.wall_s > 0.0 else math.inf
 
 
@@ -167,27 +171,48 @@ def load_trial_inputs(settings: TrialSettings) -> dict[str, Any]:
     profile = load_profile(settings.profile) if settings.profile is not None else None
     controller_values = load_parameters(CONTROLLER_SCHEMA, settings.controller_config,
                                         CONTROLLER_NODE)
-    if not 0.0 <= settings.model_error < 1.0:
-        raise ParameterError(f'model error {settings.model_error!r} must be in [0, 1)')
-    if settings.model_error:
-        scale = 1.0 - settings.model_error
-        controller_values = dict(controller_values)
-        for name, value in list(controller_values.items()):
-            if name.startswith('model.') and name.endswith('.nominal'):
-                assert isinstance(value, float)
-                low = controller_values[name[:-len('nominal')] + 'min']
-                assert isinstance(low, float)
-                if value * scale < low:
-                    raise ParameterError(f'model error {settings.model_error} puts {name} '
-                                         f'({value * scale:.4g}) below its bound {low}')
-                controller_values[name] = value * scale
+    controller_values = {**controller_values,
+                         **model_error_overrides(controller_values, settings.model_error)}
     return {'sim': sim, 'trajectory': trajectory, 'gains': build_gains(guidance_values),
             'profile': profile, 'controller_values': controller_values}
 
 
+def model_error_overrides(controller_values: Mapping[str, ParamValue],
+                          model_error: float) -> dict[str, ParamValue]:
+    """
+    Return the controller's nominal coefficients times ``1 - model_error``, by name.
+
+    The parametric uncertainty of the seed's comparison: the controller's model is off
+    while the simulated vehicle is not. Empty for a model error of 0.
+
+    Raises
+    ------
+    larc_common.params.ParameterError
+        If ``model_error`` is outside [0, 1) or puts a nominal below its lower bound.
+
+    """
+    if not 0.0 <= model_error < 1.0:
+        raise ParameterError(f'model error {model_error!r} must be in [0, 1)')
+    scaled: dict[str, ParamValue] = {}
+    if not model_error:
+        return scaled
+    scale = 1.0 - model_error
+    for name, value in controller_values.items():
+        if name.startswith('model.') and name.endswith('.nominal'):
+            assert isinstance(value, float)
+            low = controller_values[name[:-len('nominal')] + 'min']
+            assert isinstance(low, float)
+            if value * scale < low:
+                raise ParameterError(f'model error {model_error} puts {name} '
+                                     f'({value * scale:.4g}) below its bound {low}')
+            scaled[name] = value * scale
+    return scaled
+
+
 def run_trial(settings: TrialSettings,
               progress: Callable[[float, float], None] | None = None) -> TrialResult:
-    """Fly one trial and return what it produced.
+    """
+    Fly one trial and return what it produced.
 
     ``progress(t, duration)`` is called every 10 s of simulated time.
 
@@ -197,6 +222,7 @@ def run_trial(settings: TrialSettings,
         For bad parameter files or profiles (before anything is written).
     auv_sim_node.plant.PlantError
         If the vehicle leaves the model's domain (the partial bag is removed).
+
     """
     inputs = load_trial_inputs(settings)
     sim: SimConfig = inputs['sim']

@@ -1,4 +1,5 @@
-"""The seed's comparison, from bags: Table 3 (JSON and Markdown) and Figures 4-7 (PNG).
+"""
+The seed's comparison, from bags: Table 3 (JSON and Markdown) and Figures 4-7 (PNG).
 
 Everything here reads recorded bags, so it works on bags of the embedded runner, of the ROS
 graph and of the real vehicle alike.
@@ -49,7 +50,7 @@ def reduction(better: float, worse: float) -> float:
 
 def table3(bags: dict[str, Path], out_dir: Path,
            window: tuple[float, float] = DEFAULT_WINDOW) -> tuple[dict[str, Any],
-                                                                   dict[str, Trial]]:
+                                                                  dict[str, Trial]]:
     """Return the ``table3.json`` document of ``bags`` (by controller) and their trials."""
     trials = {name: read_trial(bags[name]) for name in CONTROLLERS if name in bags}
     controllers: dict[str, Any] = {}
@@ -194,4 +195,3 @@ def write_table3(document: dict[str, Any], out_dir: Path, *, overwrite: bool) ->
     write_atomically(json_path, dump_json, overwrite=overwrite)
     write_atomically(md_path, dump_md, overwrite=overwrite)
     return [json_path, md_path]
-

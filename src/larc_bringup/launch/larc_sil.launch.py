@@ -1,4 +1,5 @@
-"""The LARC stack: simulator (or the real vehicle), trajectory, guidance, controller, recorder.
+"""
+The LARC stack on a full ROS 2 Jazzy install: what ``run_sil.sh --backend ros`` starts.
 
 Examples::
 
@@ -6,144 +7,86 @@ Examples::
     ros2 launch larc_bringup larc_sil.launch.py profile:=runs/k1.profile.csv out:=runs/k1
     ros2 launch larc_bringup larc_sil.launch.py use_sim:=false out:=runs/sea_trial_3
 
-With ``use_sim:=true`` (default) the simulator owns ``/clock`` and every node runs on sim
-time; with ``use_sim:=false`` no simulator is started, nothing uses sim time, and a vehicle
-driver must provide ``auv/odometry`` and consume ``auv/wrench_command`` (see
-docs/vehicle_driver.md). The trial is recorded with ``ros2 bag record`` (MCAP) into ``out``
-and the whole launch ends when the trajectory publisher reports the route complete, or as soon
-as the simulator, guidance or the controller exits (a bad parameter, a vehicle out of control).
-The simulator holds the clock at 0 until guidance, the controller, the recorder and the
-trajectory publisher are up, so the bag starts at trial time 0; on the vehicle the trajectory
-publisher waits for guidance and the recorder instead. The launch refuses an ``out`` that
-exists and parameter files that do not, before anything starts, and ends when the recorder
-exits.
-
-Every node gets an explicit (empty) namespace, which makes its name fully qualified: the
-per-node overrides below are then written for that node and, coming after the parameter file,
-win over its node section. Without it launch_ros writes them for ``/**``, and rclpy lets a
-file's node section beat every ``/**`` entry whatever the order (ros2/launch_ros#233), so
-``profile:=``, ``controller:=`` and the start gate would be silently ignored.
+The processes and their parameters come from :func:`larc_bringup.stack.plan_stack`, the
+plan ``run_sil.sh`` starts too, so the two cannot drift: the simulator (in lockstep unless
+``real_time_factor:=`` is given; ``use_sim:=false`` starts none, for a vehicle driver, and
+nothing runs on sim time), the trajectory publisher, guidance, the controller and
+``larc_recorder``, which writes the MCAP bag ``out``. Each node's per-trial parameters
+follow its parameter file in a node-qualified entry (the node's explicit empty namespace
+makes launch_ros write them for the node, not for ``/**``, which the file's node section
+would beat). The launch ends when the trajectory publisher reports the route complete, or
+as soon as any other process exits; it refuses an existing ``out`` and a ``config_dir``
+without the three parameter files before it starts anything.
 """
 
-from collections.abc import Callable
 import os
+from pathlib import Path
 from typing import Any
 
 from ament_index_python.packages import get_package_share_directory
-from larc_common import topics
+from larc_bringup.stack import CONFIG_FILES, CONTROLLER_TYPES, plan_stack, StackSettings
 from launch import LaunchDescription
 from launch.actions import (
     DeclareLaunchArgument,
     EmitEvent,
-    ExecuteProcess,
-    GroupAction,
     OpaqueFunction,
     RegisterEventHandler,
 )
-from launch.conditions import IfCondition, UnlessCondition
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
-from launch.substitutions import LaunchConfiguration, PythonExpression
-from launch_ros.actions import Node, SetParameter
-from launch_ros.parameter_descriptions import ParameterValue
-
-RECORDED = [topics.absolute_name(spec) for spec in topics.TRIAL_TOPICS]
-PARAMETER_FILES = ('sim_params', 'guidance_params', 'controller_params')
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
 
 
-def _check_arguments(context: Any, *args: Any, **kwargs: Any) -> list[Any]:
-    """Refuse an existing bag directory and missing parameter files, before any start."""
-    out = LaunchConfiguration('out').perform(context)
-    if os.path.exists(out):
-        raise RuntimeError(f'out:={out} exists; ros2 bag record would refuse it. Choose '
-                           'another out:= or remove the old trial')
-    for name in PARAMETER_FILES:
-        path = LaunchConfiguration(name).perform(context)
-        if not os.path.isfile(path):
-            raise RuntimeError(f'{name}:={path} is not a file; pass an existing parameter '
-                               'file or leave the default')
-    return []
+def _settings(context: Any) -> StackSettings:
+    """Resolve the launch arguments; refuse an existing ``out`` and missing files."""
+    def arg(name: str) -> str:
+        return LaunchConfiguration(name).perform(context)
+
+    out = Path(arg('out'))
+    if out.exists():
+        raise RuntimeError(f'out:={out} exists; choose another out:= or remove the old trial')
+    config_dir = Path(arg('config_dir'))
+    for name in CONFIG_FILES:
+        if not (config_dir / name).is_file():
+            raise RuntimeError(f'config_dir:={config_dir} lacks {name}; pass a directory '
+                               f'with {", ".join(CONFIG_FILES)}')
+    rate = arg('real_time_factor')
+    profile = arg('profile')
+    return StackSettings(config_dir=config_dir, bag=out, controller_type=arg('controller'),
+                         profile=Path(profile) if profile else None,
+                         vehicle=arg('use_sim') == 'false',
+                         real_time_factor=float(rate) if rate else None)
 
 
-def _on_exit(name: str, done_reason: str | None = None) -> Callable[[Any, Any], list[Any]]:
-    """Shutdown on a process exit, saying why (its status, or ``done_reason`` on 0)."""
-    def handler(event: Any, context: Any) -> list[Any]:
-        reason = (done_reason if done_reason is not None and event.returncode == 0
-                  else f'{name} exited with status {event.returncode}')
-        return [EmitEvent(event=Shutdown(reason=reason))]
-    return handler
+def _stack(context: Any, *args: Any, **kwargs: Any) -> list[Any]:
+    """Turn the plan into launch_ros nodes and the rules that end the launch."""
+    actions: list[Any] = []
+    for process in plan_stack(_settings(context)):
+        node = Node(package=process.package, executable=process.executable,
+                    name=process.name, namespace='', output='screen',
+                    arguments=list(process.arguments),
+                    parameters=[*(str(path) for path in process.params_files),
+                                {k: list(v) if isinstance(v, tuple) else v
+                                 for k, v in process.overrides.items()}])
+        reason = 'route complete' if process.role == 'done' else None
+
+        def on_exit(event: Any, _: Any, name: str = process.name,
+                    done: str | None = reason) -> list[Any]:
+            why = (done if done is not None and event.returncode == 0
+                   else f'{name} exited with status {event.returncode}')
+            return [EmitEvent(event=Shutdown(reason=why))]
+
+        actions += [node, RegisterEventHandler(OnProcessExit(target_action=node,
+                                                             on_exit=on_exit))]
+    return actions
 
 
 def generate_launch_description() -> LaunchDescription:
-    """Declare the arguments, the nodes, the recorder and the shutdown rules."""
+    """Declare the arguments; the stack itself is planned when they are known."""
     config = os.path.join(get_package_share_directory('larc_bringup'), 'config')
-    use_sim = LaunchConfiguration('use_sim')
-    trajectory = Node(
-        package='larc_guidance', executable='trajectory_publisher',
-        name='trajectory_publisher', namespace='', output='screen',
-        parameters=[LaunchConfiguration('guidance_params'), {
-            'exit_when_complete': True,
-            # On the vehicle (no trial_start): start once guidance and the recorder listen.
-            'start_after_subscribers': 2,
-            'trial_start': ParameterValue(
-                PythonExpression(["0.0 if '", use_sim, "' == 'true' else -1.0"]),
-                value_type=float),
-        }])
-    simulator = Node(
-        package='auv_sim_node', executable='auv_sim_node', name='auv_sim_node',
-        namespace='', output='screen', condition=IfCondition(use_sim),
-        parameters=[LaunchConfiguration('sim_params'), {
-            'real_time_factor': ParameterValue(LaunchConfiguration('real_time_factor'),
-                                               value_type=float),
-            # The simulator owns /clock: it does not run on it (its timer is steady).
-            'use_sim_time': False,
-            # auv/odometry: guidance, controller and recorder; auv/reference: the trajectory
-            # publisher, read by guidance and the recorder.
-            'start_after_subscribers': 3, 'start_after_reference': True,
-            'start_after_reference_subscribers': 2}])
-    guidance = Node(
-        package='larc_guidance', executable='ffc_los_guidance', name='ffc_los_guidance',
-        namespace='', output='screen',
-        parameters=[LaunchConfiguration('guidance_params'),
-                    {'profile': ParameterValue(LaunchConfiguration('profile'), value_type=str)}])
-    controller = Node(
-        package='larc_dynamics_ctrl', executable='larc_controller', name='larc_controller',
-        namespace='', output='screen',
-        parameters=[LaunchConfiguration('controller_params'),
-                    {'controller_type': LaunchConfiguration('controller')}])
-    record = ['ros2', 'bag', 'record', '--storage', 'mcap', '--output',
-              LaunchConfiguration('out')]
-    recorders = (
-        ExecuteProcess(cmd=[*record, '--use-sim-time', '--topics', *RECORDED],
-                       condition=IfCondition(use_sim), output='screen'),
-        ExecuteProcess(cmd=[*record, '--topics', *RECORDED],
-                       condition=UnlessCondition(use_sim), output='screen'))
-    nodes = GroupAction([
-        SetParameter(name='use_sim_time', value=ParameterValue(use_sim, value_type=bool)),
-        simulator, trajectory, guidance, controller,
-        # Without the simulator, nothing else ties the maritime frames to REP-105.
-        Node(package='tf2_ros', executable='static_transform_publisher',
-             name='odom_to_odom_ned', condition=UnlessCondition(use_sim),
-             arguments=['--frame-id', 'odom', '--child-frame-id', 'odom_ned',
-                        '--qx', '0.7071067811865476', '--qy', '0.7071067811865476',
-                        '--qz', '0.0', '--qw', '0.0']),
-        Node(package='tf2_ros', executable='static_transform_publisher',
-             name='base_link_to_base_link_fsd', condition=UnlessCondition(use_sim),
-             arguments=['--frame-id', 'base_link', '--child-frame-id', 'base_link_fsd',
-                        '--qx', '1.0', '--qy', '0.0', '--qz', '0.0', '--qw', '0.0']),
-        *recorders,
-    ])
-    # Any exit of these ends the trial; only the trajectory publisher's status 0 means done.
-    shutdown_rules = [
-        RegisterEventHandler(OnProcessExit(target_action=action, on_exit=handler))
-        for action, handler in ((trajectory, _on_exit('the trajectory publisher',
-                                                      'route complete')),
-                                (simulator, _on_exit('the simulator')),
-                                (guidance, _on_exit('guidance')),
-                                (controller, _on_exit('the controller')),
-                                *((recorder, _on_exit('the recorder')) for recorder in recorders))]
     return LaunchDescription([
-        DeclareLaunchArgument('controller', default_value='arc', choices=['arc', 'rc', 'pid'],
+        DeclareLaunchArgument('controller', default_value='arc', choices=CONTROLLER_TYPES,
                               description='arc, rc or pid (LARC is arc with a profile)'),
         DeclareLaunchArgument('profile', default_value='',
                               description='ILC feedforward profile; empty: none'),
@@ -151,17 +94,10 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('use_sim', default_value='true', choices=['true', 'false'],
                               description='false: a real vehicle driver instead of the '
                                           'simulator, and no sim time'),
-        DeclareLaunchArgument('real_time_factor', default_value='1.0',
-                              description='simulator speed-up (use_sim only)'),
-        DeclareLaunchArgument('sim_params', default_value=os.path.join(config, 'auv_sim.yaml'),
-                              description='parameter file of auv_sim_node'),
-        DeclareLaunchArgument('guidance_params',
-                              default_value=os.path.join(config, 'larc_guidance.yaml'),
-                              description='parameter file of the trajectory and guidance'),
-        DeclareLaunchArgument('controller_params',
-                              default_value=os.path.join(config, 'larc_dynamics_ctrl.yaml'),
-                              description='parameter file of larc_controller'),
-        OpaqueFunction(function=_check_arguments),
-        nodes,
-        *shutdown_rules,
+        DeclareLaunchArgument('real_time_factor', default_value='',
+                              description='empty: the simulator in lockstep; a number: on '
+                                          'the wall clock at that speed'),
+        DeclareLaunchArgument('config_dir', default_value=config,
+                              description='directory with ' + ', '.join(CONFIG_FILES)),
+        OpaqueFunction(function=_stack),
     ])

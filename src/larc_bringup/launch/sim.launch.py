@@ -1,4 +1,5 @@
-"""Start the plant simulator alone, with the seed scenario's parameters.
+"""
+Start the plant simulator alone, with the seed scenario's parameters.
 
 Example::
 

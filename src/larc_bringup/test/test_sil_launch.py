@@ -1,4 +1,5 @@
-"""launch_testing check of the whole SIL stack on a ROS 2 Jazzy machine.
+"""
+launch_testing check of the whole SIL stack on a ROS 2 Jazzy machine.
 
 Runs the stack on a 60 s route at five times real time and checks that the launch ends by
 itself when the route is complete, with a bag the learner can read. Run with
@@ -20,7 +21,9 @@ pytest.importorskip('launch_testing', reason=REASON)
 # launched processes inherit it.
 os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 90))
 
-from ament_index_python.packages import get_package_share_directory  # noqa: E402
+# pytest is imported above for the skips, out of ament's import order: a bare noqa, since
+# ruff does not know flake8-import-order's I100.
+from ament_index_python.packages import get_package_share_directory  # noqa
 from ilc_learner.cli import learn  # noqa: E402
 from ilc_learner.trial import read_trial  # noqa: E402
 from ilc_learner.update import DEFAULT_GAIN, QFilter  # noqa: E402

@@ -1,4 +1,5 @@
-"""launch_testing check of the simulator node on a ROS 2 Jazzy machine.
+"""
+launch_testing check of the simulator node on a ROS 2 Jazzy machine.
 
 Runs with ``launch_test src/larc_bringup/test/test_sim_launch.py`` or ``colcon test`` where
 ROS 2 is sourced; everywhere else it is skipped with the reason below.
@@ -16,7 +17,9 @@ pytest.importorskip('launch_testing', reason=REASON)
 # launched processes inherit it.
 os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 90))
 
-from ament_index_python.packages import get_package_share_directory  # noqa: E402
+# pytest is imported above for the skips, out of ament's import order: a bare noqa, since
+# ruff does not know flake8-import-order's I100.
+from ament_index_python.packages import get_package_share_directory  # noqa
 from geometry_msgs.msg import WrenchStamped  # noqa: E402
 import launch  # noqa: E402
 import launch_ros.actions  # noqa: E402

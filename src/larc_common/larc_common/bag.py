@@ -1,4 +1,5 @@
-"""Recording rosbag2 bags from the ROS-free executors, with the topics of the ROS graph.
+"""
+Recording rosbag2 bags from the ROS-free executors, with the topics of the ROS graph.
 
 :class:`BagRecorder` writes the topics of the contract (``larc_common.topics``) with their
 message types and offered QoS into a rosbag2 directory (MCAP, the Jazzy default, or
@@ -118,7 +119,8 @@ class _Writer(Writer):
         {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _FastMcapStorage})
 
     def write(self, connection: Any, timestamp: int, data: bytes | memoryview) -> None:
-        """Write as the stock ``write`` does, without its per-message connection search.
+        """
+        Write as the stock ``write`` does, without its per-message connection search.
 
         :class:`BagRecorder` passes only connections it added; compressed bags take the
         stock path.
@@ -151,7 +153,8 @@ def offered_qos(spec: QosSpec) -> Qos:
 
 
 class BagRecorder:
-    """Write messages of the contract's topics into a new rosbag2 directory.
+    """
+    Write messages of the contract's topics into a new rosbag2 directory.
 
     Parameters
     ----------
@@ -164,6 +167,7 @@ class BagRecorder:
     namespace
         Prefix for the relative topic names (``auv/odometry`` becomes
         ``/<namespace>/auv/odometry``; by default ``/auv/odometry``).
+
     """
 
     def __init__(self, path: str | Path, topics: Sequence[TopicSpec], *, storage: str = 'mcap',

@@ -1,4 +1,5 @@
-"""Fast CDR encoders for the fixed-layout messages the embedded runner records every step.
+"""
+Fast CDR encoders for the fixed-layout messages the embedded runner records every step.
 
 Building a message object and serialising it with a generic serialiser costs 5-10 us per
 message in CPython; a 600 s trial records about ten messages per 10 ms step, which would
@@ -59,7 +60,8 @@ def _header_tail(frame_id: str, then_align: int) -> tuple[bytes, int]:
 
 
 class StampedVectorsEncoder:
-    """``std_msgs/Header`` followed by ``n`` float64 values.
+    """
+    ``std_msgs/Header`` followed by ``n`` float64 values.
 
     Serves ``Vector3Stamped`` (3), ``TwistStamped``, ``AccelStamped`` and ``WrenchStamped``
     (6): their bodies are plain sequences of doubles.
@@ -130,7 +132,8 @@ class TransformEncoder:
 
 
 class ReferenceEncoder:
-    """``trajectory_msgs/MultiDOFJointTrajectory`` with one joint and one point.
+    """
+    ``trajectory_msgs/MultiDOFJointTrajectory`` with one joint and one point.
 
     The point holds one transform, one velocity twist, one acceleration twist and
     ``time_from_start`` (see :mod:`larc_guidance.messages` for the meaning of the fields).
@@ -235,7 +238,8 @@ def _header(cursor: _Cursor) -> tuple[int, str]:
 
 
 def decode_odometry(data: bytes | memoryview) -> tuple[int, str, str, tuple[float, ...]]:
-    """Return ``(stamp_ns, frame_id, child_frame_id, values)`` of a ``nav_msgs/Odometry``.
+    """
+    Return ``(stamp_ns, frame_id, child_frame_id, values)`` of a ``nav_msgs/Odometry``.
 
     ``values`` holds position (3), orientation (4), pose covariance (36), linear (3),
     angular (3) and twist covariance (36).
@@ -244,6 +248,7 @@ def decode_odometry(data: bytes | memoryview) -> tuple[int, str, str, tuple[floa
     ------
     CdrLayoutError
         If the bytes are not an odometry message in little-endian CDR.
+
     """
     try:
         cursor = _Cursor(data)
@@ -257,7 +262,8 @@ def decode_odometry(data: bytes | memoryview) -> tuple[int, str, str, tuple[floa
 def decode_reference(data: bytes | memoryview
                      ) -> tuple[int, str, tuple[float, ...], tuple[float, ...],
                                 tuple[float, ...], float]:
-    """Return ``(stamp_ns, frame_id, transform, velocity, acceleration, time_from_start)``.
+    """
+    Return ``(stamp_ns, frame_id, transform, velocity, acceleration, time_from_start)``.
 
     For a ``trajectory_msgs/MultiDOFJointTrajectory`` with one point holding one transform
     (translation + quaternion), one velocity and one acceleration twist.
@@ -266,6 +272,7 @@ def decode_reference(data: bytes | memoryview
     ------
     CdrLayoutError
         If the bytes are malformed or the message is not one point of one of each.
+
     """
     try:
         cursor = _Cursor(data)

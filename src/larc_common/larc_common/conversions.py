@@ -1,4 +1,5 @@
-"""Conversions between the cores' plain types and ROS 2 messages.
+"""
+Conversions between the cores' plain types and ROS 2 messages.
 
 The functions are duck-typed on message field names: they build messages from a
 :class:`MessageTypes` bundle of classes, which comes from the generated rclpy modules on a
@@ -122,14 +123,38 @@ def _array_float64(values: Any) -> array.array[float]:
     return array.array('d', values)
 
 
+OPTIONAL_RCLPY_PACKAGES = frozenset({'tf2_msgs'})
+"""Message packages a ROS 2 Python install may lack: the Jazzy wheels from the Python
+package registry have no ``tf2_msgs``. Their classes are None in the bundle, and the nodes
+that need them say so (see :func:`missing_message_packages`)."""
+
+
+def missing_message_packages(types: MessageTypes) -> list[str]:
+    """Return the optional message packages whose classes ``types`` lacks, sorted."""
+    return sorted({_TYPE_NAMES[field].split('/')[0] for field in _TYPE_NAMES
+                   if getattr(types, field) is None})
+
+
 def message_types_from_rclpy() -> MessageTypes:
-    """Bundle the generated rclpy message classes (needs a sourced ROS 2 installation)."""
+    """
+    Bundle the generated rclpy message classes.
+
+    A package of :data:`OPTIONAL_RCLPY_PACKAGES` that is not installed leaves its classes
+    None; any other missing package raises ImportError.
+    """
     import importlib
 
-    classes = {}
+    classes: dict[str, Any] = {}
     for field, name in _TYPE_NAMES.items():
         package, _, cls = name.split('/')
-        classes[field] = getattr(importlib.import_module(f'{package}.msg'), cls)
+        try:
+            module = importlib.import_module(f'{package}.msg')
+        except ImportError:
+            if package not in OPTIONAL_RCLPY_PACKAGES:
+                raise
+            classes[field] = None
+            continue
+        classes[field] = getattr(module, cls)
     return MessageTypes(**classes, float64_sequence=_array_float64)
 
 
@@ -166,7 +191,8 @@ def _covariance(diagonal: tuple[float, ...] | None) -> np.ndarray[Any, np.dtype[
 def odometry_msg(types: MessageTypes, state: VehicleState, *,
                  pose_variance: tuple[float, ...] | None = None,
                  twist_variance: tuple[float, ...] | None = None) -> Any:
-    """``nav_msgs/Odometry`` in ``odom_ned`` / ``base_link_fsd`` for a 5-DOF state.
+    """
+    ``nav_msgs/Odometry`` in ``odom_ned`` / ``base_link_fsd`` for a 5-DOF state.
 
     Roll and roll rate are zero (the 5-DOF model neglects roll). The variances, if given, are
     the diagonals of the 6x6 covariances in (x, y, z, rot x, rot y, rot z) order [m^2, rad^2]
@@ -187,7 +213,8 @@ def odometry_msg(types: MessageTypes, state: VehicleState, *,
 
 
 def state_from_odometry(msg: Any) -> VehicleState:
-    """Return the 5-DOF state carried by a ``nav_msgs/Odometry``.
+    """
+    Return the 5-DOF state carried by a ``nav_msgs/Odometry``.
 
     Accepts ``odom_ned`` / ``base_link_fsd`` as published by this stack, and the REP-105
     pair ``odom`` / ``base_link`` (ENU / FLU), which it converts. Roll is dropped.
@@ -196,6 +223,7 @@ def state_from_odometry(msg: Any) -> VehicleState:
     ------
     FrameError
         For any other frame pair.
+
     """
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
@@ -237,7 +265,8 @@ def command_msg(types: MessageTypes, t: float, command: WrenchCommand) -> Any:
 
 
 def command_from_msg(msg: Any) -> WrenchCommand:
-    """Return the actuated inputs of a ``WrenchStamped`` in ``base_link_fsd`` or ``base_link``.
+    """
+    Return the actuated inputs of a ``WrenchStamped`` in ``base_link_fsd`` or ``base_link``.
 
     An empty frame id is read as ``base_link_fsd``. The unactuated components (force y, z,
     torque x) are ignored. Values are returned as given, NaN included: judging them is the
@@ -247,6 +276,7 @@ def command_from_msg(msg: Any) -> WrenchCommand:
     ------
     FrameError
         For any other frame.
+
     """
     frame = msg.header.frame_id
     f, m = msg.wrench.force, msg.wrench.torque
@@ -281,7 +311,8 @@ def transform_msg(types: MessageTypes, t: float, parent: str, child: str,
 
 
 def static_frame_transforms(types: MessageTypes, t: float = 0.0) -> list[Any]:
-    """Build the two static transforms that tie the maritime frames to REP-105.
+    """
+    Build the two static transforms that tie the maritime frames to REP-105.
 
     ``odom -> odom_ned`` (ENU to NED) and ``base_link -> base_link_fsd`` (FLU to FSD), both
     pure rotations at the same origin.
@@ -293,7 +324,8 @@ def static_frame_transforms(types: MessageTypes, t: float = 0.0) -> list[Any]:
 
 
 def body_transform(types: MessageTypes, state: VehicleState) -> Any:
-    """Build the dynamic transform ``odom -> base_link`` (ENU / FLU) of the vehicle.
+    """
+    Build the dynamic transform ``odom -> base_link`` (ENU / FLU) of the vehicle.
 
     TF needs a tree: ``odom_ned`` and ``base_link_fsd`` are children of the REP-105 frames
     through the static transforms, so the vehicle pose is broadcast between the REP-105
@@ -331,12 +363,14 @@ def _surge_pitch_yaw(types: MessageTypes, cls: Any, u: float, q: float, r: float
 
 
 def setpoint_from_msg(msg: Any) -> tuple[float, float, float, float]:
-    """Return ``(t, u, q, r)`` of a velocity (``twist``) or acceleration (``accel``) setpoint.
+    """
+    Return ``(t, u, q, r)`` of a velocity (``twist``) or acceleration (``accel``) setpoint.
 
     Raises
     ------
     FrameError
         If the message is not in ``base_link_fsd`` (an empty frame id is read as it).
+
     """
     if msg.header.frame_id not in (FRAME_BASE_LINK_FSD, ''):
         raise FrameError(f'setpoint in frame {msg.header.frame_id!r}: expected '

@@ -14,7 +14,8 @@ class OutputExistsError(FileExistsError):
 
 def write_atomically(path: Path, write: Callable[[Path], None], *,
                      overwrite: bool = False) -> None:
-    """Create ``path`` by calling ``write`` on a temporary file beside it, then renaming.
+    """
+    Create ``path`` by calling ``write`` on a temporary file beside it, then renaming.
 
     The temporary file lives in the same directory, so the final ``os.replace`` is atomic on
     POSIX file systems; if ``write`` raises, the temporary file is removed and ``path`` is
@@ -24,6 +25,7 @@ def write_atomically(path: Path, write: Callable[[Path], None], *,
     ------
     OutputExistsError
         If ``path`` exists and ``overwrite`` is false.
+
     """
     if path.exists() and not overwrite:
         raise OutputExistsError(f'{path} exists; pass --force to overwrite it or choose '

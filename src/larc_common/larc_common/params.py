@@ -1,4 +1,5 @@
-"""ROS 2 parameter schemas shared by the nodes and the ROS-free runners.
+"""
+ROS 2 parameter schemas shared by the nodes and the ROS-free runners.
 
 A node's parameters are declared once, as a tuple of :class:`ParamSpec`. The rclpy node
 declares them from the schema (with descriptors and ranges), and the ROS-free code loads the
@@ -29,7 +30,8 @@ class ParameterError(ValueError):
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One declared parameter.
+    """
+    One declared parameter.
 
     Parameters
     ----------
@@ -42,6 +44,7 @@ class ParamSpec:
         One line, with the unit in brackets, e.g. ``'surge inertia m11 incl. added mass [kg]'``.
     minimum, maximum
         Inclusive bounds for numeric scalars and for every element of numeric arrays.
+
     """
 
     name: str
@@ -109,7 +112,8 @@ def _kind_of(value: Any) -> str:
 
 
 class _RosYamlLoader(yaml.SafeLoader):
-    """PyYAML's safe loader with the floats ROS 2 reads as doubles.
+    """
+    PyYAML's safe loader with the floats ROS 2 reads as doubles.
 
     PyYAML follows YAML 1.1, where ``1e-4``, ``5E3``, ``-.5`` and ``inf`` are strings; rcl's
     parameter parser (``rcl_yaml_param_parser``) reads them with ``strtod`` as doubles, so a
@@ -129,7 +133,8 @@ _RosYamlLoader.add_implicit_resolver(  # type: ignore[no-untyped-call]
 
 
 def read_ros_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:
-    """Read the parameters of one node from a ROS 2 parameter YAML file.
+    """
+    Read the parameters of one node from a ROS 2 parameter YAML file.
 
     Both ``<node_name>:`` and the wildcard ``/**:`` sections are read (the node's own section
     wins), and nested mappings are flattened to dotted names as rclpy does.
@@ -138,6 +143,7 @@ def read_ros_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:
     ------
     ParameterError
         If the file is missing, is not YAML, or has no section for the node.
+
     """
     path = Path(path)
     try:
@@ -181,12 +187,14 @@ def _flatten(tree: Mapping[str, Any], prefix: str) -> dict[str, Any]:
 
 def resolve_parameters(schema: Iterable[ParamSpec], overrides: Mapping[str, Any], *,
                        source: str) -> dict[str, ParamValue]:
-    """Validate ``overrides`` against ``schema`` and fill in defaults.
+    """
+    Validate ``overrides`` against ``schema`` and fill in defaults.
 
     Raises
     ------
     ParameterError
         On an unknown name (likely a typo), a wrong type, or a value out of range.
+
     """
     specs = {spec.name: spec for spec in schema}
     unknown = sorted(set(overrides) - set(specs))

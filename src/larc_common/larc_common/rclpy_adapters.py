@@ -1,4 +1,5 @@
-"""rclpy glue shared by the nodes: parameters from a schema, QoS profiles, the main loop.
+"""
+rclpy glue shared by the nodes: parameters from a schema, QoS profiles, the main loop.
 
 This is the only module of larc_common that imports rclpy; it is used by the node files and
 never by the cores.
@@ -18,6 +19,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -37,7 +39,8 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
 
 
 def declare_parameters(node: Node, schema: Iterable[ParamSpec]) -> dict[str, ParamValue]:
-    """Declare every parameter of ``schema`` on ``node`` and return the validated values.
+    """
+    Declare every parameter of ``schema`` on ``node`` and return the validated values.
 
     rclpy enforces types and scalar ranges at declaration; array elements are checked here
     with the same rules as the ROS-free loader, so both executors accept the same files.
@@ -46,6 +49,7 @@ def declare_parameters(node: Node, schema: Iterable[ParamSpec]) -> dict[str, Par
     ------
     larc_common.params.ParameterError
         For a value the schema refuses.
+
     """
     values: dict[str, ParamValue] = {}
     for spec in schema:
@@ -91,30 +95,34 @@ def qos_profile(spec: QosSpec) -> QoSProfile:
 def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None = None,
              errors: tuple[type[Exception], ...] = (ParameterError,),
              until: Callable[[Any], bool] | None = None) -> None:
-    """Run a node the Jazzy way until shutdown (or until ``until(node)`` holds).
+    """
+    Run a node the Jazzy way until shutdown (or until ``until(node)`` holds).
 
-    An exception of ``errors`` (a bad parameter, a broken input file) ends the process with
-    a one-line message and exit status 1 instead of a traceback.
+    SIGINT and SIGTERM end it with status 0: rclpy's handlers shut the context down, and a
+    wait set the executor was building at that instant fails with ``RCLError``, which is
+    the same shutdown seen a moment early. An exception of ``errors`` (a bad parameter, a
+    broken input file) ends the process with a one-line message and exit status 1 instead
+    of a traceback.
     """
     rclpy.init(args=args)
     node = None
     failure: Exception | None = None
     try:
         node = make_node()
-        if until is None:
-            rclpy.spin(node)
-        else:
-            # One executor for the whole run: rclpy.spin_once would add and remove the node
-            # on the global executor at every call.
-            executor = SingleThreadedExecutor()
-            executor.add_node(node)
-            try:
-                while rclpy.ok() and not until(node):
-                    executor.spin_once(timeout_sec=0.1)
-            finally:
-                executor.shutdown()
+        # One executor for the whole run: rclpy.spin_once would add and remove the node
+        # on the global executor at every call.
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        try:
+            while rclpy.ok() and (until is None or not until(node)):
+                executor.spin_once(timeout_sec=0.1)
+        finally:
+            executor.shutdown(timeout_sec=0.0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _rclpy.RCLError:
+        if rclpy.ok():
+            raise
     except errors as exc:
         failure = exc
     finally:

@@ -1,4 +1,5 @@
-"""Plain data types that cross node boundaries inside the cores.
+"""
+Plain data types that cross node boundaries inside the cores.
 
 Units and frames: positions in metres in the NED world frame (x north, y east, z down),
 attitude as pitch ``theta`` and yaw ``psi`` in radians (ZYX Euler angles with zero roll),
@@ -30,7 +31,8 @@ class VehicleState:
 
 @dataclass(frozen=True, slots=True)
 class WrenchCommand:
-    """The three actuated inputs of the vehicle.
+    """
+    The three actuated inputs of the vehicle.
 
     Attributes
     ----------
@@ -40,6 +42,7 @@ class WrenchCommand:
         Stern-plane pitch moment about body y [N m] (positive raises the nose).
     tau3
         Stern-plane yaw moment about body z [N m] (positive turns to starboard).
+
     """
 
     tau1: float

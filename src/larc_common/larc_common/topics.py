@@ -1,4 +1,5 @@
-"""The topic contract of the stack: names, message types, QoS and frames.
+"""
+The topic contract of the stack: names, message types, QoS and frames.
 
 Every node and the embedded runner take their topic names and QoS from here, so the ROS graph
 and the recorded bags agree. Topic names are relative (``auv/...``) so a whole stack can be
@@ -23,7 +24,8 @@ FRAME_PATH = 'path_sf'
 
 @dataclass(frozen=True)
 class QosSpec:
-    """A QoS profile in plain terms (mapped to rclpy's QoSProfile by the nodes).
+    """
+    A QoS profile in plain terms (mapped to rclpy's QoSProfile by the nodes).
 
     Attributes
     ----------
@@ -33,6 +35,7 @@ class QosSpec:
         RELIABLE if true, else BEST_EFFORT.
     transient_local
         TRANSIENT_LOCAL durability (late joiners get the last messages) if true, else VOLATILE.
+
     """
 
     depth: int

@@ -325,7 +325,7 @@ def test_multiply_order_and_identity() -> None:
     q = fr.quaternion_multiply(
         fr.euler_zyx_to_quaternion(0.0, 0.0, 0.7),
         fr.quaternion_multiply(fr.euler_zyx_to_quaternion(0.0, -0.4, 0.0),
-                            fr.euler_zyx_to_quaternion(1.1, 0.0, 0.0)),
+                               fr.euler_zyx_to_quaternion(1.1, 0.0, 0.0)),
     )
     assert q == pytest.approx(fr.euler_zyx_to_quaternion(1.1, -0.4, 0.7), abs=1e-12)
     assert fr.quaternion_multiply(IDENTITY, qz) == pytest.approx(qz, abs=1e-15)
@@ -560,10 +560,10 @@ def test_known_quaternions() -> None:
     s = math.sqrt(0.5)
     # Level and heading north: base_link is yawed by +pi/2 in odom.
     assert fr.orientation_ned_fsd_to_enu_flu(IDENTITY) == pytest.approx((0.0, 0.0, s, s),
-                                                                      abs=1e-15)
+                                                                        abs=1e-15)
     # base_link level facing east (identity in odom) is FSD yawed by +pi/2 in NED.
     assert fr.orientation_enu_flu_to_ned_fsd(IDENTITY) == pytest.approx((0.0, 0.0, s, s),
-                                                                      abs=1e-15)
+                                                                        abs=1e-15)
 
 
 def test_orientation_conversion_matches_matrices(rng: np.random.Generator) -> None:
@@ -625,7 +625,7 @@ def test_pose_round_trip(rng: np.random.Generator) -> None:
 def test_known_pose() -> None:
     """Vehicle 10 m north, 5 m east, 3 m deep, heading east, level."""
     p_enu, q_enu = fr.pose_ned_fsd_to_enu_flu((10.0, 5.0, 3.0),
-                                           fr.euler_zyx_to_quaternion(0.0, 0.0, math.pi / 2))
+                                              fr.euler_zyx_to_quaternion(0.0, 0.0, math.pi / 2))
     assert p_enu == (5.0, 10.0, -3.0)
     assert q_enu == pytest.approx(IDENTITY, abs=1e-15)
 

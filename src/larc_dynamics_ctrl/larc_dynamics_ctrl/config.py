@@ -1,4 +1,5 @@
-"""Parameters of the dynamic controller: the schema the node declares and the runners load.
+"""
+Parameters of the dynamic controller: the schema the node declares and the runners load.
 
 ``config/larc_dynamics_ctrl.yaml`` sets them for the seed's scenario (node ``larc_controller``).
 :meth:`ControllerConfig.from_values` validates what the schema cannot express (lambda in
@@ -135,7 +136,8 @@ SCHEMA: tuple[ParamSpec, ...] = _schema()
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Validated controller settings.
+    """
+    Validated controller settings.
 
     Attributes
     ----------
@@ -145,6 +147,7 @@ class ControllerConfig:
         [s], see :data:`SCHEMA`.
     known, parameters, robust, rls, pid
         The model and the settings of the three laws.
+
     """
 
     controller_type: str
@@ -160,13 +163,15 @@ class ControllerConfig:
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParamValue]) -> ControllerConfig:
-        """Build from resolved parameter values (see :mod:`larc_common.params`).
+        """
+        Build from resolved parameter values (see :mod:`larc_common.params`).
 
         Raises
         ------
         ParameterError
             For a value that the schema lets through but the controller cannot use, with
             what to change.
+
         """
         v: Mapping[str, Any] = values
         kind = v['controller_type']
@@ -255,7 +260,8 @@ def controller_from_config(config: ControllerConfig) -> DynamicController:
 
 def build_controller(values: Mapping[str, ParamValue], *,
                      controller_type: str | None = None) -> DynamicController:
-    """Validate resolved parameter ``values`` and return the controller they describe.
+    """
+    Validate resolved parameter ``values`` and return the controller they describe.
 
     Parameters
     ----------
@@ -269,6 +275,7 @@ def build_controller(values: Mapping[str, ParamValue], *,
     ------
     ParameterError
         See :meth:`ControllerConfig.from_values`.
+
     """
     if controller_type is not None:
         values = {**values, 'controller_type': controller_type}

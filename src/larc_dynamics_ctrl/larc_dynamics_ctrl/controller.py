@@ -1,4 +1,5 @@
-"""The dynamic controller: input monitoring, one velocity law, saturation and status.
+"""
+The dynamic controller: input monitoring, one velocity law, saturation and status.
 
 :class:`DynamicController` is the ROS-free core the node and the embedded runner drive. It
 holds the latest odometry and setpoints it was given, and on :meth:`DynamicController.step`
@@ -50,7 +51,7 @@ def _saturation_message(flags: tuple[bool, bool, bool], no_feedforward: bool) ->
     parts = []
     if any(flags):
         parts.append('saturated: ' + ', '.join(n for n, f in zip(_ACTUATORS, flags,
-                                                                    strict=True) if f))
+                                                                 strict=True) if f))
     if no_feedforward:
         parts.append('acceleration setpoint missing or stale: feedforward off')
     return '; '.join(parts) if parts else 'controlling'
@@ -64,7 +65,8 @@ _MESSAGES = {(a, b, c, d): _saturation_message((a, b, c), d)
 
 @dataclass(frozen=True, slots=True)
 class ControlOutput:
-    """The result of one control step.
+    """
+    The result of one control step.
 
     Attributes
     ----------
@@ -81,6 +83,7 @@ class ControlOutput:
         :data:`OK`, :data:`WARN` or :data:`ERROR`.
     message
         One-line status, constant for a given condition (details in the diagnostic values).
+
     """
 
     t: float
@@ -92,7 +95,8 @@ class ControlOutput:
 
 
 class DynamicController:
-    """Velocity tracking of (u, q, r) with one of the laws of :mod:`larc_dynamics_ctrl.laws`.
+    """
+    Velocity tracking of (u, q, r) with one of the laws of :mod:`larc_dynamics_ctrl.laws`.
 
     Parameters
     ----------
@@ -104,6 +108,7 @@ class DynamicController:
         Name reported in the diagnostics ('arc', 'rc' or 'pid').
     stale_timeout
         Largest age of odometry and setpoints, relative to the newest time seen [s].
+
     """
 
     def __init__(self, law: VelocityLaw, known: KnownModel, *, controller_type: str,
@@ -192,13 +197,15 @@ class DynamicController:
         return None
 
     def step(self, t: float) -> ControlOutput:
-        """Compute the command at time ``t`` [s] from the latest inputs.
+        """
+        Compute the command at time ``t`` [s] from the latest inputs.
 
         Returns
         -------
         ControlOutput
             The saturated command of the law, or zero with an ERROR or WARN status when an
             input is missing, stale or not finite.
+
         """
         newest = self._newest
         if t > newest:
@@ -258,7 +265,8 @@ class DynamicController:
         return output
 
     def watchdog(self, t: float) -> ControlOutput | None:
-        """Step at time ``t`` [s] if no step happened for ``stale_timeout``, else None.
+        """
+        Step at time ``t`` [s] if no step happened for ``stale_timeout``, else None.
 
         Steps are normally driven by odometry; a timer calls this so that a vehicle whose
         odometry stops receives a zero wrench instead of holding the last command.
@@ -300,12 +308,14 @@ class DynamicController:
 
 
 class DiagnosticThrottle:
-    """Decide when to publish the status: on every change of it, and every ``period``.
+    """
+    Decide when to publish the status: on every change of it, and every ``period``.
 
     Parameters
     ----------
     period
         Longest interval between two publications of an unchanged status [s].
+
     """
 
     def __init__(self, period: float = 1.0) -> None:
@@ -326,12 +336,14 @@ class DiagnosticThrottle:
 
 
 class Decimator:
-    """Let through one event per ``period`` of time (0 lets every event through).
+    """
+    Let through one event per ``period`` of time (0 lets every event through).
 
     Parameters
     ----------
     period
         Shortest interval between two events let through [s], >= 0.
+
     """
 
     def __init__(self, period: float) -> None:

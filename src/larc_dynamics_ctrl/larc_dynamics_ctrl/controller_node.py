@@ -1,4 +1,5 @@
-"""ROS 2 node of the dynamic controller: thin adapter over larc_dynamics_ctrl's cores.
+"""
+ROS 2 node of the dynamic controller: thin adapter over larc_dynamics_ctrl's cores.
 
 It steps the controller once per ``auv/odometry`` message, with the ``auv/velocity_setpoint``
 and ``auv/acceleration_setpoint`` guidance computed from that odometry (same stamp; the rule

@@ -1,4 +1,5 @@
-"""Online identification of Theta: projection-based, rate-limited RLS (seed Sec. 3.2.1).
+"""
+Online identification of Theta: projection-based, rate-limited RLS (seed Sec. 3.2.1).
 
 Prediction error from filtered signals (state-variable filter)
 ---------------------------------------------------------------
@@ -64,7 +65,8 @@ from larc_dynamics_ctrl.model import KnownModel, ParameterSet, PER_CHANNEL, Vect
 
 @dataclass(frozen=True)
 class RlsSettings:
-    """Settings of the identifier (seed Sec. 4 values as defaults).
+    """
+    Settings of the identifier (seed Sec. 4 values as defaults).
 
     Attributes
     ----------
@@ -78,6 +80,7 @@ class RlsSettings:
         ``a`` of the state-variable filter ``a / (s + a)`` [rad/s].
     max_trace
         Bound on ``trace(P)`` per channel; ``None`` uses ``trace(P(0))``.
+
     """
 
     forgetting_factor: float = 0.98
@@ -106,7 +109,8 @@ class RlsSettings:
 
 
 class ChannelRls:
-    """Three-parameter RLS with forgetting, rate limit, box projection and trace guard.
+    """
+    Three-parameter RLS with forgetting, rate limit, box projection and trace guard.
 
     Plain floats: a 3x3 symmetric covariance is six numbers, and CPython handles those several
     times faster than numpy handles a 3x3 array (see ``benchmarks/bench_controller.py``).
@@ -117,6 +121,7 @@ class ChannelRls:
         Initial estimate and bounds of the three coefficients.
     settings
         Forgetting factor, ``P(0)``, rate limit and trace bound.
+
     """
 
     __slots__ = ('_hi', '_lam', '_lo', '_p', '_p0', '_rate', '_theta', '_theta0',
@@ -146,7 +151,7 @@ class ChannelRls:
 
     @property
     def theta(self) -> Vector3:
-        """The current estimate."""
+        """Return the current estimate."""
         return self._theta
 
     @property
@@ -156,12 +161,13 @@ class ChannelRls:
 
     @property
     def trace(self) -> float:
-        """``trace(P)``."""
+        """Return the trace of ``P``."""
         p = self._p
         return p[0] + p[3] + p[5]
 
     def update(self, f1: float, f2: float, f3: float, y: float, dt: float) -> float:
-        """Take one sample ``y = phi^T Theta + noise`` and return the prediction error.
+        """
+        Take one sample ``y = phi^T Theta + noise`` and return the prediction error.
 
         Parameters
         ----------
@@ -171,6 +177,7 @@ class ChannelRls:
             Filtered measurement ``m a (nu - nu_f) - g0_f - tau_f`` [N or N m].
         dt
             Time since the previous update [s], for the rate limit.
+
         """
         p11, p12, p13, p22, p23, p33 = self._p
         t1, t2, t3 = self._theta
@@ -215,7 +222,8 @@ class ChannelRls:
 
 def _project(theta: Vector3, lower: Vector3, upper: Vector3,
              p: tuple[float, float, float, float, float, float]) -> Vector3:
-    """Project ``theta`` onto the box ``[lower, upper]`` in the metric of ``P^-1``.
+    """
+    Project ``theta`` onto the box ``[lower, upper]`` in the metric of ``P^-1``.
 
     Active set, one coordinate at a time, the most violated first (in units of its standard
     deviation ``sqrt(P_jj)``): coordinate ``j`` is put on its bound ``b_j`` and the free ones
@@ -290,16 +298,18 @@ def _project(theta: Vector3, lower: Vector3, upper: Vector3,
 
 
 class ParameterEstimator:
-    """State-variable filters and one :class:`ChannelRls` per actuated channel.
+    """
+    State-variable filters and one :class:`ChannelRls` per actuated channel.
 
     Parameters
     ----------
     known
         Inertias and hydrostatics (used in the filtered measurement ``y``).
-    parameters
+    parameters : ParameterSet
         Nominal values (the initial estimate) and bounds of Theta.
     settings
         RLS settings, shared by the three channels.
+
     """
 
     def __init__(self, known: KnownModel, parameters: ParameterSet,
@@ -331,13 +341,14 @@ class ParameterEstimator:
 
     @property
     def theta(self) -> tuple[float, ...]:
-        """The estimates, in the order of :data:`~larc_dynamics_ctrl.model.PARAMETER_NAMES`."""
+        """Return the estimates in :data:`~larc_dynamics_ctrl.model.PARAMETER_NAMES` order."""
         a, b, c = self.channels
         return a.theta + b.theta + c.theta
 
     def update(self, dt: float, theta: float, u: float, v: float, w: float, q: float,
                r: float, tau1: float, tau2: float, tau3: float) -> None:
-        """Take the sample at the end of a step and update the estimates.
+        """
+        Take the sample at the end of a step and update the estimates.
 
         Parameters
         ----------
@@ -347,6 +358,7 @@ class ParameterEstimator:
             Pitch [rad] and body velocity [m/s, rad/s] at the end of the step.
         tau1, tau2, tau3
             Input applied during the step (after saturation) [N, N m, N m].
+
         """
         sin_theta = math.sin(theta)
         # Current raw signals: the three velocities, the nine regressor entries, g0.

@@ -1,4 +1,5 @@
-"""Velocity-tracking laws of the inner loop: ARC (eqs. (11)-(14)), RC and PID.
+"""
+Velocity-tracking laws of the inner loop: ARC (eqs. (11)-(14)), RC and PID.
 
 Every law maps the measured state and the setpoint to an unsaturated command; the
 :class:`~larc_dynamics_ctrl.controller.DynamicController` saturates it and hands the applied
@@ -64,7 +65,8 @@ from larc_dynamics_ctrl.model import KnownModel, PARAMETER_NAMES, ParameterSet, 
 
 
 def sampled_data_gain_limit(inertia: float, dt: float) -> float:
-    """Return the largest velocity-feedback gain that keeps a sampled channel stable.
+    """
+    Return the largest velocity-feedback gain that keeps a sampled channel stable.
 
     For ``m nu_dot = tau`` with ``tau = -K nu`` held over each step ``dt``, the closed-loop
     pole is ``1 - K dt / m``; it leaves the unit circle at ``K = 2 m / dt``. With the
@@ -76,6 +78,7 @@ def sampled_data_gain_limit(inertia: float, dt: float) -> float:
         ``m_ii`` [kg or kg m^2].
     dt
         Control period [s].
+
     """
     return 2.0 * inertia / dt
 
@@ -95,7 +98,8 @@ class VelocityLaw(Protocol):
     def compute(self, dt: float, theta: float, u: float, v: float, w: float, q: float,
                 r: float, u_d: float, q_d: float, r_d: float, du_d: float, dq_d: float,
                 dr_d: float) -> Vector3:
-        """Return the unsaturated command (N, N m, N m) for the state at the step's end.
+        """
+        Return the unsaturated command (N, N m, N m) for the state at the step's end.
 
         ``dt`` is the time since the previous call [s] (0 on the first call after a reset
         or restart); ``theta`` the pitch [rad]; ``u..r`` the body velocity; ``u_d, q_d, r_d``
@@ -112,7 +116,8 @@ class VelocityLaw(Protocol):
 
 @dataclass(frozen=True)
 class RobustSettings:
-    """Gains of the ARC/RC feedback, eqs. (13)-(14a) (seed Sec. 4 defaults).
+    """
+    Gains of the ARC/RC feedback, eqs. (13)-(14a) (seed Sec. 4 defaults).
 
     Attributes
     ----------
@@ -128,6 +133,7 @@ class RobustSettings:
     h_max
         The known bound ``h`` of eq. (14) per channel [N, N m, N m]: the cap of ARC's
         ``h_hat`` and RC's fixed bound.
+
     """
 
     k_d: Vector3 = (2.5, 8.0, 7.5)
@@ -151,13 +157,14 @@ class RobustSettings:
 
 
 class AdaptiveRobustLaw:
-    """ARC of eqs. (11)-(14a) with RLS, or RC when ``adaptive`` is false.
+    """
+    ARC of eqs. (11)-(14a) with RLS, or RC when ``adaptive`` is false.
 
     Parameters
     ----------
     known
         Inertias, hydrostatics and limits.
-    parameters
+    parameters : ParameterSet
         Nominal Theta (the initial estimate of ARC, the fixed model of RC) and its bounds.
     robust
         ``K_D``, ``delta``, ``gamma_p`` and ``h_max``.
@@ -165,6 +172,7 @@ class AdaptiveRobustLaw:
         Identifier settings; unused by RC.
     adaptive
         True for ARC, False for RC.
+
     """
 
     estimate_names: tuple[str, ...] = (*PARAMETER_NAMES, 'h_u', 'h_q', 'h_r')
@@ -199,7 +207,7 @@ class AdaptiveRobustLaw:
 
     @property
     def h_hat(self) -> Vector3:
-        """The uncertainty bound estimates (N, N m, N m)."""
+        """Return the uncertainty bound estimates (N, N m, N m)."""
         return self._h
 
     def compute(self, dt: float, theta: float, u: float, v: float, w: float, q: float,
@@ -256,7 +264,8 @@ class AdaptiveRobustLaw:
 
 @dataclass(frozen=True)
 class PidSettings:
-    """Gains of the PID baseline, per channel (u, q, r).
+    """
+    Gains of the PID baseline, per channel (u, q, r).
 
     Attributes
     ----------
@@ -270,6 +279,7 @@ class PidSettings:
         ``T_t`` of the back-calculation anti-windup [s], > 0.
     filter_bandwidth
         Bandwidth of the derivative filter ``a / (s + a)`` [rad/s].
+
     """
 
     kp: Vector3 = (2.5, 8.0, 7.5)
@@ -291,12 +301,14 @@ class PidSettings:
 
 
 class PidLaw:
-    """Classical PID on the velocity errors with back-calculation anti-windup.
+    """
+    Classical PID on the velocity errors with back-calculation anti-windup.
 
     Parameters
     ----------
     settings
         Gains, tracking time constants and derivative filter bandwidth.
+
     """
 
     estimate_names: tuple[str, ...] = ()

@@ -1,4 +1,5 @@
-"""When the controller node steps: once per odometry, on the setpoints computed from it.
+"""
+When the controller node steps: once per odometry, on the setpoints computed from it.
 
 Guidance answers every ``auv/odometry`` message with an ``auv/acceleration_setpoint`` and an
 ``auv/velocity_setpoint`` carrying that odometry's stamp. The controller node must step once
@@ -71,7 +72,8 @@ class StepGate:
                 del stamps[0]
 
     def on_odometry(self, ns: int) -> tuple[bool, bool]:
-        """Take an odometry stamp; return ``(before, after)``: whether to step now.
+        """
+        Take an odometry stamp; return ``(before, after)``: whether to step now.
 
         ``before``: step for the previous odometry (it had its velocity setpoint, its
         acceleration never came), before the new odometry is handed to the controller;

@@ -1,4 +1,5 @@
-"""The controller's diagnostics and parameter-estimate messages (duck-typed, see larc_common).
+"""
+The controller's diagnostics and parameter-estimate messages (duck-typed, see larc_common).
 
 * ``/diagnostics``: a ``diagnostic_msgs/DiagnosticArray`` with one ``DiagnosticStatus``
   named ``larc_controller: velocity control``, the level and message of the last
@@ -45,12 +46,14 @@ def diagnostics_msg(types: cv.MessageTypes, t: float, controller: DynamicControl
 
 def estimates_msg(types: cv.MessageTypes, names: Sequence[str],
                   values: Sequence[float]) -> Any:
-    """Build the ``Float64MultiArray`` of the estimates ``values`` named ``names``.
+    """
+    Build the ``Float64MultiArray`` of the estimates ``values`` named ``names``.
 
     Raises
     ------
     ValueError
         If the two have different lengths, or a name contains a comma.
+
     """
     if len(names) != len(values):
         raise ValueError(f'{len(names)} names for {len(values)} estimates')
@@ -64,12 +67,14 @@ def estimates_msg(types: cv.MessageTypes, names: Sequence[str],
 
 
 def estimates_from_msg(msg: Any) -> dict[str, float]:
-    """Return the estimates of a parameter-estimate message by name.
+    """
+    Return the estimates of a parameter-estimate message by name.
 
     Raises
     ------
     ValueError
         If the label does not name every value.
+
     """
     dims = msg.layout.dim
     names = dims[0].label.split(',') if dims and dims[0].label else []

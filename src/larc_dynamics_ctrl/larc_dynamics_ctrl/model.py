@@ -1,4 +1,5 @@
-"""Parameter-affine model of the actuated channels (surge, pitch, yaw): seed eq. (9).
+"""
+Parameter-affine model of the actuated channels (surge, pitch, yaw): seed eq. (9).
 
 The three actuated rows of eq. (3), with the simulator's corrected hydrostatics, are written
 as ``M nu_dot = Phi(nu, eta2) Theta + g0(eta2) + tau + tau_d`` per channel::
@@ -51,7 +52,8 @@ PARAMETER_UNITS = ('kg', 'kg/s', 'kg/m', 'kg', 'N m s', 'N m s^2', 'kg', 'N m s'
 
 @dataclass(frozen=True)
 class KnownModel:
-    """The part of the model the controller takes as known (SI units).
+    """
+    The part of the model the controller takes as known (SI units).
 
     Attributes
     ----------
@@ -65,6 +67,7 @@ class KnownModel:
         buoyancy.
     tau1_max, tau2_max, tau3_max
         Actuator limits of Assumption 2: thrust [N], pitch and yaw moments [N m].
+
     """
 
     m11: float
@@ -103,13 +106,15 @@ class KnownModel:
 
 @dataclass(frozen=True)
 class ParameterSet:
-    """Nominal values and physical bounds of the coefficients of :data:`PARAMETER_NAMES`.
+    """
+    Nominal values and physical bounds of the coefficients of :data:`PARAMETER_NAMES`.
 
     Attributes
     ----------
     nominal, minimum, maximum
         Nine values each, in the order and units of :data:`PARAMETER_NAMES`; every nominal
         value lies within its bounds.
+
     """
 
     nominal: tuple[float, ...]
@@ -139,7 +144,8 @@ class ParameterSet:
 
 
 def regressor(nu: tuple[float, float, float, float, float]) -> tuple[float, ...]:
-    """Return the nine entries of ``Phi(nu, eta2)`` of eq. (9), channel by channel.
+    """
+    Return the nine entries of ``Phi(nu, eta2)`` of eq. (9), channel by channel.
 
     Parameters
     ----------
@@ -152,6 +158,7 @@ def regressor(nu: tuple[float, float, float, float, float]) -> tuple[float, ...]
         ``(v r - w q, -u, -|u| u, u w, -q, -|q| q, -u v, -r, -|r| r)``; the dot product of
         each consecutive triple with the matching triple of Theta is a force [N] or moment
         [N m]. The hydrostatics are not in Phi: they are known (``g0``).
+
     """
     u, v, w, q, r = nu
     return (v * r - w * q, -u, -abs(u) * u, u * w, -q, -abs(q) * q, -u * v, -r, -abs(r) * r)
@@ -160,7 +167,8 @@ def regressor(nu: tuple[float, float, float, float, float]) -> tuple[float, ...]
 def model_acceleration(known: KnownModel, theta: tuple[float, ...], pitch: float,
                        nu: tuple[float, float, float, float, float],
                        tau: Vector3) -> Vector3:
-    """Return ``M^-1 (Phi Theta + g0 + tau)``: (u_dot [m/s^2], q_dot, r_dot [rad/s^2]).
+    """
+    Return ``M^-1 (Phi Theta + g0 + tau)``: (u_dot [m/s^2], q_dot, r_dot [rad/s^2]).
 
     The model's prediction of eq. (9) without disturbance, for the coefficients ``theta``
     (:data:`PARAMETER_NAMES`), pitch [rad], body velocity and input (N, N m).

@@ -1,4 +1,5 @@
-"""Tuning of the PID baseline by the SIMC rules on the nominal model.
+"""
+Tuning of the PID baseline by the SIMC rules on the nominal model.
 
 Each velocity channel of eq. (3), linearised at the operating point ``nu0``, is a first-order
 lag ``m e_dot = -d_lin e + tau`` with ``d_lin = d + 2 d_2 |nu0|`` (linear plus linearised
@@ -33,7 +34,8 @@ DESIGN_YAW_RATE = 2.0 * math.pi / 45.0
 
 @dataclass(frozen=True)
 class PiTuning:
-    """SIMC PI gains per channel (u, q, r) and the quantities behind them.
+    """
+    SIMC PI gains per channel (u, q, r) and the quantities behind them.
 
     Attributes
     ----------
@@ -45,6 +47,7 @@ class PiTuning:
         ``d_lin`` at the operating point [kg/s, N m s].
     time_constant
         Open-loop ``tau1 = m / d_lin`` [s].
+
     """
 
     kp: Vector3
@@ -56,18 +59,20 @@ class PiTuning:
 
 def simc_pi(known: KnownModel, parameters: ParameterSet, kp: Vector3, *,
             operating_point: Vector3 = (DESIGN_SPEED, 0.0, DESIGN_YAW_RATE)) -> PiTuning:
-    """Return the SIMC PI gains with the proportional gains fixed at ``kp``.
+    """
+    Return the SIMC PI gains with the proportional gains fixed at ``kp``.
 
     Parameters
     ----------
     known
         Inertias ``m11, m55, m66``.
-    parameters
+    parameters : ParameterSet
         Nominal damping coefficients (the knowledge RC and ARC start from).
     kp
         Proportional gains, > 0 (the ARC/RC ``K_D``).
     operating_point
         ``(u0 [m/s], q0, r0 [rad/s])`` of the linearisation: the seed's helix.
+
     """
     if any(not k > 0.0 for k in kp):
         raise ValueError(f'SIMC needs positive proportional gains, got {kp!r}')

@@ -81,7 +81,8 @@ def fly(controller: DynamicController, duration: float, *, disturbance: bool = F
         profile: Callable[[float], tuple[tuple[float, float, float],
                                          tuple[float, float, float]]] = cruise_profile,
         settle: float = 20.0, dt: float = 0.01) -> Flight:
-    """Fly the true plant under ``controller`` along ``profile``, in lockstep as the graph does.
+    """
+    Fly the true plant under ``controller`` along ``profile``, in lockstep as the graph does.
 
     The seed's disturbance (eq. (23)) acts from t = 0 when ``disturbance`` is set.
     """
@@ -107,7 +108,7 @@ def fly(controller: DynamicController, duration: float, *, disturbance: bool = F
 
 @pytest.fixture(scope='session')
 def sim() -> SimpleNamespace:
-    """The helpers above, for the test modules (which cannot import this file)."""
+    """Return the helpers above, for the test modules (which cannot import this file)."""
     return SimpleNamespace(TRUTH=TRUTH, KNOWN=KNOWN, TRUE_THETA=TRUE_THETA, MISMATCH=MISMATCH,
                            parameter_set=parameter_set, make_controller=make_controller,
                            cruise_profile=cruise_profile, fly=fly)

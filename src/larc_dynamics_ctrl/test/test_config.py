@@ -113,7 +113,7 @@ def test_each_controller_type_builds_its_law(kind: str) -> None:
     ('    stale_timeout: 0.0\n', r'stale_timeout .*below the minimum'),
 ])
 def test_bad_parameters_are_refused_with_the_reason(tmp_path: Path, text: str,
-                                                   match: str) -> None:
+                                                    match: str) -> None:
     with pytest.raises(ParameterError, match=match):
         _config(tmp_path, text)
 

@@ -16,8 +16,12 @@ from scipy.optimize import minimize
 
 
 def excitation(t: float) -> tuple[float, float, float]:
-    """Sums of sinusoids in thrust and moments; surge stays in 0.3-0.9 m/s, below the speed
-    where the bare hull turns Munk-unstable (0.97 m/s), so no feedback is needed."""
+    """
+    Return sums of sinusoids in thrust and moments.
+
+    Surge stays in 0.3-0.9 m/s, below the speed where the bare hull turns Munk-unstable
+    (0.97 m/s), so no feedback is needed.
+    """
     return (2.0 + 1.2 * math.sin(0.9 * t) + 0.6 * math.sin(2.3 * t + 1.0),
             0.25 * math.sin(1.1 * t) + 0.15 * math.sin(2.9 * t + 0.5),
             0.25 * math.sin(0.7 * t + 0.3) + 0.15 * math.sin(3.1 * t))

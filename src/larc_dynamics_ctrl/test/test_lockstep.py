@@ -1,4 +1,5 @@
-"""The controller node's lockstep rule, for every arrival order of its three inputs.
+"""
+The controller node's lockstep rule, for every arrival order of its three inputs.
 
 A small model of the node drives the gate: it records, per step, which odometry the step
 acted on (the newest handed to the controller) and which velocity setpoint was newest then.

@@ -1,4 +1,5 @@
-"""ARC, RC and PID in closed loop with the simulator's plant, 30 % model error.
+"""
+ARC, RC and PID in closed loop with the simulator's plant, 30 % model error.
 
 Velocity command: u_d = 1.35 + 0.15 sin(0.4 t) m/s around the helix cruise, q_d =
 0.08 cos(0.5 t) and r_d = 0.14 + 0.1 sin(0.3 t) rad/s, with its derivative as feedforward;

@@ -1,4 +1,5 @@
-"""Parameters of the trajectory publisher and of FFC-LOS guidance.
+"""
+Parameters of the trajectory publisher and of FFC-LOS guidance.
 
 Both nodes share the ``trajectory.*`` parameters (in the ``/**`` section of
 ``config/larc_guidance.yaml``), so they fly the same route and agree on its identity.
@@ -50,6 +51,10 @@ PUBLISHER_SCHEMA: tuple[ParamSpec, ...] = (
               'has this many subscribers (guidance, recorder)', 0, 100),
     ParamSpec('exit_when_complete', False,
               'end the node when the route is complete (a launch then shuts down)'),
+    ParamSpec('odometry_timeout', 0.0,
+              'with a negative trial_start: also wait for the first auv/odometry (the vehicle '
+              'driver), and end with an error after this long without it [s]; 0: do not wait',
+              0.0, 3600.0),
 )
 
 _GAIN_DOC = {
@@ -74,17 +79,20 @@ GUIDANCE_SCHEMA: tuple[ParamSpec, ...] = (
       for name, value in asdict(GuidanceGains()).items()),
     ParamSpec('profile', '', 'ILC feedforward profile file; empty: no feedforward'),
     ParamSpec('max_reference_age', 0.2,
-              'newest reference older than this (ROS time) stops guidance [s]', 1e-3, 10.0),
+              'newest reference older than this (ROS time) stops guidance [s]; 0.0 pairs '
+              'each odometry with the reference of its own stamp only (lockstep)', 0.0, 10.0),
 )
 
 
 def build_trajectory(values: Mapping[str, ParamValue]) -> Trajectory:
-    """Return the trajectory the ``trajectory.*`` parameters describe.
+    """
+    Return the trajectory the ``trajectory.*`` parameters describe.
 
     Raises
     ------
     ParameterError
         For an unknown kind, a missing waypoints file, or an invalid geometry.
+
     """
     v: Mapping[str, Any] = values
     kind = v['trajectory.kind']
@@ -110,4 +118,3 @@ def build_gains(values: Mapping[str, ParamValue]) -> GuidanceGains:
                                 for f in fields(GuidanceGains)})
     except ValueError as exc:
         raise ParameterError(str(exc)) from exc
-

@@ -1,4 +1,5 @@
-"""Feedforward-compensated line-of-sight guidance (FFC-LOS), seed Sec. 3.1, eqs. (5)-(8).
+"""
+Feedforward-compensated line-of-sight guidance (FFC-LOS), seed Sec. 3.1, eqs. (5)-(8).
 
 The kinematic loop turns the vehicle's position error relative to the desired trajectory
 into the velocity setpoint ``(u_d, q_d, r_d)`` of the dynamic controller, and its time
@@ -82,7 +83,8 @@ Vector3 = tuple[float, float, float]
 
 @dataclass(frozen=True)
 class GuidanceGains:
-    """Gains and limits of FFC-LOS (SI units, radians).
+    """
+    Gains and limits of FFC-LOS (SI units, radians).
 
     Attributes
     ----------
@@ -111,6 +113,7 @@ class GuidanceGains:
     filter_frequency
         Natural frequency of the command filter [rad/s]: 30 rad/s, six times the attitude
         gains (so its lag does not eat their phase margin) and five times below the rate loop.
+
     """
 
     k_x: float = 0.6
@@ -142,7 +145,8 @@ class GuidanceGains:
 
 @dataclass(frozen=True, slots=True)
 class GuidanceOutput:
-    """One guidance step.
+    """
+    One guidance step.
 
     Attributes
     ----------
@@ -158,6 +162,7 @@ class GuidanceOutput:
         Attitude errors: flight-path and course angles against the path angles [rad].
     theta_los, psi_los
         LOS angles of eq. (8) [rad].
+
     """
 
     t: float
@@ -210,7 +215,8 @@ def _direction_errors(d: Vector3, eta: tuple[float, ...], reference: ReferenceSa
 
 def attitude_errors(eta: tuple[float, ...], nu: tuple[float, ...], reference: ReferenceSample,
                     min_course_speed: float = 0.2) -> tuple[float, float]:
-    """Return ``(theta_e, psi_e)`` [rad]: the velocity direction against the path angles.
+    """
+    Return ``(theta_e, psi_e)`` [rad]: the velocity direction against the path angles.
 
     ``psi_e`` is the course minus ``psi_d`` and ``theta_e`` the flight-path angle minus
     ``theta_d`` (see the module docstring), wrapped to (-pi, pi]; below
@@ -248,7 +254,8 @@ class _CommandFilter:
 
 
 class FfcLosGuidance:
-    """FFC-LOS guidance with an optional ILC feedforward profile.
+    """
+    FFC-LOS guidance with an optional ILC feedforward profile.
 
     Parameters
     ----------
@@ -258,6 +265,7 @@ class FfcLosGuidance:
         Identity of the trajectory being flown; a profile made for another one is refused.
     profile
         Feedforward ``eta_ILC(t)``; None for none (ARC, LARC at iteration 0).
+
     """
 
     def __init__(self, gains: GuidanceGains, trajectory_id: str,
@@ -279,7 +287,8 @@ class FfcLosGuidance:
 
     def raw_command(self, state: VehicleState, reference: ReferenceSample
                     ) -> tuple[tuple[float, float, float], GuidanceOutput]:
-        """Return the unfiltered ``(u_d, q_d, r_d)`` and the step's errors (no filter update).
+        """
+        Return the unfiltered ``(u_d, q_d, r_d)`` and the step's errors (no filter update).
 
         The output's setpoint fields hold the raw command and zero rates.
         """
@@ -329,7 +338,8 @@ class FfcLosGuidance:
         return command, output
 
     def step(self, state: VehicleState, reference: ReferenceSample) -> GuidanceOutput:
-        """Return the filtered setpoint, its derivative and the errors at ``state.t``.
+        """
+        Return the filtered setpoint, its derivative and the errors at ``state.t``.
 
         ``state.t`` is the odometry stamp (ROS time), which the output carries; the
         feedforward and the command filter run on the trial time ``reference.t``.

@@ -1,12 +1,16 @@
-"""ROS 2 node of FFC-LOS guidance: thin adapter over larc_guidance's cores.
+"""
+ROS 2 node of FFC-LOS guidance: thin adapter over larc_guidance's cores.
 
 On every ``auv/odometry`` message it pairs the odometry with the newest ``auv/reference``
 (advanced to the odometry stamp, see :func:`larc_guidance.trajectory.extrapolate`), runs
 :class:`~larc_guidance.ffc_los.FfcLosGuidance` and publishes ``auv/velocity_setpoint``,
 ``auv/acceleration_setpoint`` (same stamp), ``auv/guidance/feedforward``,
-``auv/guidance/path_error`` and ``auv/guidance/attitude_error``. Without a reference newer
-than ``max_reference_age`` it publishes nothing, so the controller sees a stale setpoint and
-commands zero wrench.
+``auv/guidance/path_error`` and ``auv/guidance/attitude_error``. Without a reference
+within ``max_reference_age`` of an odometry it publishes nothing, so the controller sees a
+stale setpoint and commands zero wrench; the newest such odometry is served as soon as a
+reference that pairs with it arrives. In lockstep that is what keeps the loop going when
+the trajectory publisher falls behind (or at trial time 0, where the two race); on a
+vehicle it serves the freshest odometry as soon as the reference is back.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ class GuidanceNode(Node):
         self._max_age = max_age
         self._types = cv.message_types_from_rclpy()
         self._reference: tuple[float, ReferenceSample] | None = None
+        self._unserved: Odometry | None = None  # the newest odometry with no reference yet
 
         def pub(spec: topics.TopicSpec, msg_type: type) -> Any:
             return self.create_publisher(msg_type, spec.name, qos_profile(spec.qos))
@@ -73,15 +78,24 @@ class GuidanceNode(Node):
                                     (cv.FrameError, ValueError))
         if reference is not None:
             self._reference = reference
+            unserved, self._unserved = self._unserved, None
+            if unserved is not None:
+                self._on_odometry(unserved)
 
     def _on_odometry(self, msg: Odometry) -> None:
         state = convert_or_warn(self, 'odometry', cv.state_from_odometry, msg,
                                 (cv.FrameError, ValueError))
-        if state is None or self._reference is None:
+        if state is None:
+            return
+        if self._reference is None:
+            self._unserved = msg
             return
         stamp, sample = self._reference
         reference = reference_for(state.t, stamp, sample, self._max_age)
         if reference is None:
+            self._unserved = msg
+            if self._max_age == 0.0:
+                return  # lockstep: the reference of this very stamp is on its way
             self.get_logger().warning(
                 f'newest reference is {state.t - stamp:.3f} s away from the odometry stamp '
                 f'(limit {self._max_age} s); holding the setpoints back',

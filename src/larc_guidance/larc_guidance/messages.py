@@ -1,4 +1,5 @@
-"""The reference and path messages of the trajectory publisher (duck-typed, see larc_common).
+"""
+The reference and path messages of the trajectory publisher (duck-typed, see larc_common).
 
 ``auv/reference`` is a ``trajectory_msgs/MultiDOFJointTrajectory`` in ``odom_ned`` with one
 joint, ``base_link_fsd``, and one point:
@@ -37,7 +38,8 @@ def _duration(types: cv.MessageTypes, t: float) -> Any:
 
 def reference_fields(sample: ReferenceSample
                      ) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
-    """Return the point's transform (translation, quaternion), velocity and acceleration.
+    """
+    Return the point's transform (translation, quaternion), velocity and acceleration.
 
     The twists' angular parts are the path frame's angular velocity in NED and its
     derivative, from the Euler-angle rates of ``sample``.
@@ -73,13 +75,15 @@ def reference_msg(types: cv.MessageTypes, stamp_s: float, sample: ReferenceSampl
 
 
 def sample_from_reference_msg(msg: Any) -> tuple[float, ReferenceSample]:
-    """Return ``(stamp [s], sample)`` of an ``auv/reference`` message.
+    """
+    Return ``(stamp [s], sample)`` of an ``auv/reference`` message.
 
     Raises
     ------
     larc_common.conversions.FrameError
         If it is not in ``odom_ned`` or does not hold exactly one point with one transform,
         one velocity and one acceleration.
+
     """
     if msg.header.frame_id != FRAME_ODOM_NED or len(msg.points) != 1:
         raise cv.FrameError(f'reference in frame {msg.header.frame_id!r} with '
@@ -104,7 +108,8 @@ def sample_from_reference_msg(msg: Any) -> tuple[float, ReferenceSample]:
 def sample_from_reference_fields(t: float, transform: tuple[float, ...],
                                  velocity: tuple[float, ...],
                                  acceleration: tuple[float, ...]) -> ReferenceSample:
-    """Return the sample of a reference point's fields at trial time ``t`` [s].
+    """
+    Return the sample of a reference point's fields at trial time ``t`` [s].
 
     ``transform`` is translation + quaternion (x, y, z, w); ``velocity`` and
     ``acceleration`` are the linear and angular parts of the point's twists.

@@ -1,4 +1,5 @@
-"""The ILC feedforward profile file, shared by guidance (reader) and the learner (writer).
+"""
+The ILC feedforward profile file, shared by guidance (reader) and the learner (writer).
 
 A profile is the feedforward ``eta_ILC(t)`` of seed eq. (4): three offsets in the
 Serret-Frenet frame (along-track, cross-track, normal) [m] on the trial timebase [s]. The
@@ -41,7 +42,8 @@ class ProfileError(ValueError):
 
 @dataclass(frozen=True)
 class ProfileMetadata:
-    """What a profile records about its origin.
+    """
+    What a profile records about its origin.
 
     Attributes
     ----------
@@ -62,6 +64,7 @@ class ProfileMetadata:
         ISO 8601 creation time (UTC).
     metrics
         Error metrics of the source trial, by name.
+
     """
 
     iteration: int
@@ -75,7 +78,8 @@ class ProfileMetadata:
 
 
 class FeedforwardProfile:
-    """``eta_ILC(t)`` on a strictly increasing time grid, linearly interpolated.
+    """
+    ``eta_ILC(t)`` on a strictly increasing time grid, linearly interpolated.
 
     Outside the grid the feedforward is zero ("no profile there"). On a uniform grid the
     lookup is O(1), which keeps it off the cost of the guidance step.
@@ -145,12 +149,14 @@ class FeedforwardProfile:
 
 def save_profile(path: str | Path, profile: FeedforwardProfile, *,
                  overwrite: bool = False) -> None:
-    """Write ``profile`` to ``path`` atomically (see the module docstring for the format).
+    """
+    Write ``profile`` to ``path`` atomically (see the module docstring for the format).
 
     Raises
     ------
     larc_common.files.OutputExistsError
         If ``path`` exists and ``overwrite`` is false.
+
     """
     meta = profile.metadata
     document = {'format_version': FORMAT_VERSION, 'iteration': meta.iteration,
@@ -173,13 +179,15 @@ def save_profile(path: str | Path, profile: FeedforwardProfile, *,
 
 
 def load_profile(path: str | Path) -> FeedforwardProfile:
-    """Read a profile file.
+    """
+    Read a profile file.
 
     Raises
     ------
     ProfileError
         If the file is missing, is not a profile, has an unsupported version, or its table
         is malformed.
+
     """
     path = Path(path)
     try:
@@ -225,4 +233,3 @@ def load_profile(path: str | Path) -> FeedforwardProfile:
         return FeedforwardProfile(table[:, 0], table[:, 1:], metadata)
     except ProfileError as exc:
         raise ProfileError(f'{path}: {exc}') from exc
-

@@ -1,4 +1,5 @@
-"""Desired trajectories of the net-cage inspection and their Serret-Frenet frames.
+"""
+Desired trajectories of the net-cage inspection and their Serret-Frenet frames.
 
 A trajectory is a twice (here: three times) differentiable curve ``p_d(t)`` in NED [m] over
 the trial time ``t`` in ``[0, duration]`` [s]. From its derivatives follow the path angles
@@ -37,7 +38,8 @@ class TrajectoryError(ValueError):
 
 @dataclass(frozen=True, slots=True)
 class ReferenceSample:
-    """The desired state at trial time ``t`` [s].
+    """
+    The desired state at trial time ``t`` [s].
 
     Attributes
     ----------
@@ -51,6 +53,7 @@ class ReferenceSample:
         Their time derivatives [rad/s].
     theta_d_accel, psi_d_accel
         Their second time derivatives [rad/s^2].
+
     """
 
     t: float
@@ -92,7 +95,8 @@ def definition_id(kind: str, definition: dict[str, object]) -> str:
 
 
 def frenet_rotation(theta_d: float, psi_d: float) -> tuple[Vector3, Vector3, Vector3]:
-    """Return the rows of ``R_I^F = (Rz(psi_d) Ry(theta_d))^T``, mapping NED to the path frame.
+    """
+    Return the rows of ``R_I^F = (Rz(psi_d) Ry(theta_d))^T``, mapping NED to the path frame.
 
     Row 0 is the unit tangent, row 1 the horizontal normal (to starboard of the tangent),
     row 2 completes the right-handed frame (downward for level paths).
@@ -104,7 +108,8 @@ def frenet_rotation(theta_d: float, psi_d: float) -> tuple[Vector3, Vector3, Vec
 
 def path_angles(t: float, velocity: Vector3, acceleration: Vector3, jerk: Vector3,
                 psi_hint: float) -> ReferenceSample:
-    """Build the reference sample from the position derivatives at ``t``.
+    """
+    Build the reference sample from the position derivatives at ``t``.
 
     ``psi_hint`` is a nearby value of the unwrapped path yaw; the result is the branch of
     ``atan2(y', x')`` closest to it. Raises TrajectoryError where the path stands still.
@@ -154,7 +159,8 @@ def _with_position(sample: ReferenceSample, position: Vector3) -> ReferenceSampl
 
 @dataclass(frozen=True)
 class NetCageSpiral:
-    """The seed's two-stage net-cage route, eqs. (21)-(22), with its geometry as parameters.
+    """
+    The seed's two-stage net-cage route, eqs. (21)-(22), with its geometry as parameters.
 
     Stage I, ``0 <= t <= T1``: a planar spiral at depth ``z0`` whose radius grows linearly
     to the cage radius ``R`` while the polar angle turns at ``omega1``::
@@ -240,7 +246,8 @@ class NetCageSpiral:
 
 
 class WaypointRoute:
-    """A route through timed waypoints ``(t, x, y, z)``, smoothed by a cubic spline.
+    """
+    A route through timed waypoints ``(t, x, y, z)``, smoothed by a cubic spline.
 
     Parameters
     ----------
@@ -252,6 +259,7 @@ class WaypointRoute:
         0 interpolates the waypoints with a natural cubic spline (C2); a positive value is
         the penalty ``lam`` of scipy's ``make_smoothing_spline`` on each axis, trading
         fidelity to the waypoints for smoothness [s^3].
+
     """
 
     def __init__(self, times: np.ndarray, points: np.ndarray, *, smoothing: float = 0.0,
@@ -346,7 +354,8 @@ class WaypointRoute:
 
 
 def extrapolate(sample: ReferenceSample, dt: float) -> ReferenceSample:
-    """Return ``sample`` advanced by ``dt`` [s] with a second-order Taylor step.
+    """
+    Return ``sample`` advanced by ``dt`` [s] with a second-order Taylor step.
 
     For a node that pairs an odometry stamp with the newest reference, which may be a
     control step older: the position error is ``|jerk| dt^3 / 6``, 3e-8 m for the seed's
@@ -372,7 +381,8 @@ def extrapolate(sample: ReferenceSample, dt: float) -> ReferenceSample:
 
 def reference_for(t: float, stamp: float, sample: ReferenceSample,
                   max_age: float) -> ReferenceSample | None:
-    """Return the reference for an odometry stamped ``t`` [s], from the newest one.
+    """
+    Return the reference for an odometry stamped ``t`` [s], from the newest one.
 
     ``sample`` was published at ``stamp`` [s]; it is advanced to ``t``
     (:func:`extrapolate`), or None is returned when it is more than ``max_age`` [s] away,

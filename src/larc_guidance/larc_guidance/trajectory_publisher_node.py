@@ -1,24 +1,32 @@
-"""ROS 2 node that publishes the desired trajectory: thin adapter over larc_guidance's cores.
+"""
+ROS 2 node that publishes the desired trajectory: thin adapter over larc_guidance's cores.
 
-On ROS time (sim time in simulation) it publishes ``auv/reference`` at the control rate,
-with the trial time in ``time_from_start``, and the whole route once as ``auv/path``
-(TRANSIENT_LOCAL, for RViz and Foxglove). Without a ``trial_start`` the trial starts at the
-first tick at which ``auv/reference`` has ``start_after_subscribers`` subscribers (a vehicle
-run: guidance and the recorder). When the trial time passes the route's duration it
-logs that the route is complete and stops publishing; with ``exit_when_complete`` it then
-exits, which ends a launch that waits for it.
+It publishes ``auv/reference`` at the control rate, with the trial time in
+``time_from_start``, and the whole route once as ``auv/path`` (TRANSIENT_LOCAL, for RViz
+and Foxglove). On sim time it follows ``/clock``: the reference of every clock value on the
+rate's grid, the first one included, goes out as soon as the clock reaches it, so a
+simulator in lockstep has the reference of each step without waiting for a timer. On the
+ROS clock (a vehicle) a timer publishes it. Without a ``trial_start`` the trial starts at
+the first tick at which ``auv/reference`` has ``start_after_subscribers`` matched
+subscriptions (a vehicle run: guidance and the recorder) and, with ``odometry_timeout``,
+the vehicle driver's first odometry has arrived (without it the node ends with an error).
+When the trial time passes the route's duration it logs that the route is complete and
+stops publishing; with ``exit_when_complete`` it then exits, which ends a trial that waits
+for it.
 """
 
 from __future__ import annotations
 
 from larc_common import conversions as cv
 from larc_common import topics
+from larc_common.params import ParameterError
 from larc_common.rclpy_adapters import declare_parameters, qos_profile, run_node
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
 from larc_guidance.messages import path_msg, reference_msg
-from larc_guidance.trial_clock import TrialClock
-from nav_msgs.msg import Path
+from larc_guidance.trial_clock import OdometryTimeoutError, OdometryWait, TrialClock
+from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 
@@ -32,7 +40,8 @@ class TrajectoryPublisherNode(Node):
         self._types = cv.message_types_from_rclpy()
         start = values['trial_start']
         assert isinstance(start, float)
-        self._clock = TrialClock(self._trajectory.duration, start if start >= 0.0 else None)
+        self._trial_clock = TrialClock(self._trajectory.duration,
+                                       start if start >= 0.0 else None)
         self._reference_pub = self.create_publisher(
             MultiDOFJointTrajectory, topics.REFERENCE.name, qos_profile(topics.REFERENCE.qos))
         path_pub = self.create_publisher(Path, topics.PATH.name, qos_profile(topics.PATH.qos))
@@ -45,36 +54,72 @@ class TrajectoryPublisherNode(Node):
         assert isinstance(wait, int)
         self._start_after_subscribers = wait
         self.complete = False
+        timeout = values['odometry_timeout']
+        assert isinstance(timeout, float)
+        self._odometry_wait = None
+        if timeout > 0.0 and self._trial_clock.start is None:
+            self._odometry_wait = OdometryWait(timeout)
+            self._odometry_sub = self.create_subscription(
+                Odometry, topics.ODOMETRY.name, self._on_odometry,
+                qos_profile(topics.ODOMETRY.qos))
         rate = values['rate']
         assert isinstance(rate, float)
-        self._timer = self.create_timer(1.0 / rate, self._on_tick)
+        self._period_ns = round(1e9 / rate)
+        self._next_ns: int | None = None  # the next clock value due on the rate grid
+        if self.get_parameter('use_sim_time').value:
+            self._timer = None
+            self._clock_sub = self.create_subscription(
+                ClockMsg, topics.CLOCK.name, self._on_clock, qos_profile(topics.CLOCK.qos))
+        else:
+            self._timer = self.create_timer(1.0 / rate, self._on_tick)
         self.get_logger().info(
             f'route {self._trajectory.trajectory_id}: {self._trajectory.duration:.1f} s at '
-            f'{rate:.1f} Hz')
+            f'{rate:.1f} Hz, on {"/clock" if self._timer is None else "the ROS clock"}')
+
+    def _on_clock(self, msg: ClockMsg) -> None:
+        ns = cv.nanoseconds(msg.clock)
+        if self._next_ns is not None and ns < self._next_ns:
+            return  # between grid points, or a repeated clock value
+        self._next_ns = ns + self._period_ns
+        self._publish_at(ns * 1e-9)
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _on_odometry(self, msg: Odometry) -> None:
+        assert self._odometry_wait is not None
+        self._odometry_wait.arrived = True
+        # Counting it once is all this node needs: stop receiving 100 Hz of odometry.
+        self.destroy_subscription(self._odometry_sub)
+
     def _on_tick(self) -> None:
-        now = self._now()
+        self._publish_at(self._now())
+
+    def _publish_at(self, now: float) -> None:
+        if self.complete or self._trial_clock.complete:
+            return
         ready = self._reference_pub.get_subscription_count() >= self._start_after_subscribers
-        if not ready and self._clock.start is None:
+        if self._odometry_wait is not None and self._trial_clock.start is None:
+            ready = self._odometry_wait.ready(now) and ready
+        if not ready and self._trial_clock.start is None:
             self.get_logger().info(
                 f'waiting for {self._start_after_subscribers} subscribers of auv/reference '
                 'before starting the trial', throttle_duration_sec=5.0)
-        t = self._clock.tick(now, ready)
+        t = self._trial_clock.tick(now, ready)
         if t is not None:
             self._reference_pub.publish(
                 reference_msg(self._types, now, self._trajectory.sample(t)))
-        elif self._clock.complete:
+        elif self._trial_clock.complete:
             self.get_logger().info('route complete')
-            self._timer.cancel()
+            if self._timer is not None:
+                self._timer.cancel()
             self.complete = self._exit_when_complete
 
 
 def main(args: list[str] | None = None) -> None:
     """Run the trajectory publisher until shutdown (or the route's end, if asked to exit)."""
     run_node(PUBLISHER_NODE, TrajectoryPublisherNode, args=args,
+             errors=(ParameterError, OdometryTimeoutError),
              until=lambda node: bool(node.complete))
 
 

@@ -8,7 +8,8 @@ _END_SLACK_S = 1e-6  # a stamp a rounding error past the end still gets the last
 
 
 class TrialClock:
-    """Maps ROS time [s] to trial time on ``[0, duration]``.
+    """
+    Maps ROS time [s] to trial time on ``[0, duration]``.
 
     Parameters
     ----------
@@ -16,6 +17,7 @@ class TrialClock:
         Length of the route [s].
     start
         ROS time of trial time 0 [s]; None starts the trial at the first :meth:`tick`.
+
     """
 
     def __init__(self, duration: float, start: float | None = None) -> None:
@@ -26,7 +28,8 @@ class TrialClock:
         self.complete = False
 
     def tick(self, now: float, ready: bool = True) -> float | None:
-        """Return the trial time at ROS time ``now`` [s], or None outside the trial.
+        """
+        Return the trial time at ROS time ``now`` [s], or None outside the trial.
 
         None before the start and after the end, where :attr:`complete` becomes true. With
         no start given, the first tick with ``ready`` (the graph is up) starts the trial.
@@ -42,3 +45,42 @@ class TrialClock:
             self.complete = True
             return None
         return min(t, self.duration)
+
+
+class OdometryTimeoutError(RuntimeError):
+    """The vehicle driver's odometry did not come before the trial could start."""
+
+
+class OdometryWait:
+    """
+    Hold a vehicle trial's start until the driver's first odometry, for ``timeout`` [s].
+
+    The wait counts from the first :meth:`ready` call, on the ROS clock.
+    """
+
+    def __init__(self, timeout: float) -> None:
+        if not (math.isfinite(timeout) and timeout > 0.0):
+            raise ValueError(f'odometry timeout must be positive, got {timeout!r}')
+        self.timeout = timeout
+        self.arrived = False
+        self._first: float | None = None
+
+    def ready(self, now: float) -> bool:
+        """
+        Return whether odometry has arrived by ROS time ``now`` [s].
+
+        Raises
+        ------
+        OdometryTimeoutError
+            When ``timeout`` has passed without it.
+
+        """
+        if self.arrived:
+            return True
+        if self._first is None:
+            self._first = now
+        if now - self._first > self.timeout:
+            raise OdometryTimeoutError(
+                f'no auv/odometry within {self.timeout:g} s: start the vehicle driver (its '
+                'contract is in docs/vehicle_driver.md) or check its topic and domain')
+        return False

@@ -1,0 +1,120 @@
+"""
+When the simulator node may start the trial and, in lockstep, take its next step.
+
+ROS-free: the node feeds in connection counts, command stamps and wall-clock readings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+
+class LockstepTimeoutError(RuntimeError):
+    """The stack did not connect, or did not answer a step, within its timeout."""
+
+
+@dataclass(frozen=True)
+class StartGate:
+    """
+    The matched connections the simulator waits for before it publishes trial time 0.
+
+    Counts are of matched endpoints (DDS has connected them), not of graph entries: a
+    subscription the graph lists may not receive yet. Messages a reliable writer sends
+    after it matched a reader reach that reader even if the reader side matches a little
+    later, so the writer side's counts of the simulator's own topics are enough to lose
+    nothing of trial time 0.
+
+    Attributes
+    ----------
+    odometry_subscribers
+        Subscriptions matched to ``auv/odometry`` (guidance, controller, recorder).
+    clock_subscribers
+        Subscriptions matched to ``/clock`` (one per node on sim time, plus explicit ones).
+    command_publishers
+        Publishers matched to the simulator's ``auv/wrench_command`` subscription.
+
+    """
+
+    odometry_subscribers: int = 0
+    clock_subscribers: int = 0
+    command_publishers: int = 0
+
+    @property
+    def holds(self) -> bool:
+        """Return whether the gate waits for anything."""
+        return bool(self.odometry_subscribers or self.clock_subscribers
+                    or self.command_publishers)
+
+    def missing(self, odometry: int, clock: int, command: int) -> list[str]:
+        """Return what the seen counts lack, one phrase each (empty: the gate is open)."""
+        wanted = (('auv/odometry subscriptions', odometry, self.odometry_subscribers),
+                  ('/clock subscriptions', clock, self.clock_subscribers),
+                  ('auv/wrench_command publishers', command, self.command_publishers))
+        return [f'{name} {seen}/{need}' for name, seen, need in wanted if seen < need]
+
+    def check(self, missing: list[str], waited: float, timeout: float) -> None:
+        """
+        Raise if the gate is still closed after ``waited`` of a ``timeout`` [s] (0: never).
+
+        Raises
+        ------
+        LockstepTimeoutError
+            Naming what is missing.
+
+        """
+        if missing and timeout > 0.0 and waited > timeout:
+            raise LockstepTimeoutError(
+                f'the stack did not connect within {timeout:g} s: matched '
+                f'{", ".join(missing)}; a node did not start or runs in another ROS domain')
+
+
+class Lockstep:
+    """
+    The simulator's side of lockstep: step to t + dt only on the command stamped t.
+
+    Commands carry the stamp of the odometry they were computed from, so the command
+    stamped with the published state's stamp is the one the embedded runner would apply.
+    A stack that stops answering is an error after ``timeout`` seconds of wall clock.
+
+    Parameters
+    ----------
+    timeout
+        Wall-clock seconds to wait for a command before :meth:`check` raises [s].
+
+    """
+
+    def __init__(self, timeout: float) -> None:
+        if not (math.isfinite(timeout) and timeout > 0.0):
+            raise ValueError(f'lockstep timeout must be positive, got {timeout!r}')
+        self.timeout = timeout
+        self.awaited_ns: int | None = None
+        self._since = 0.0
+
+    def published(self, stamp_ns: int, wall: float) -> None:
+        """Record that the state stamped ``stamp_ns`` went out at wall time ``wall`` [s]."""
+        self.awaited_ns = stamp_ns
+        self._since = wall
+
+    def on_command(self, stamp_ns: int) -> bool:
+        """Return whether a command stamped ``stamp_ns`` is the awaited one (it is consumed)."""
+        if stamp_ns != self.awaited_ns:
+            return False
+        self.awaited_ns = None
+        return True
+
+    def check(self, wall: float) -> None:
+        """
+        Raise if the awaited command is overdue at wall time ``wall`` [s].
+
+        Raises
+        ------
+        LockstepTimeoutError
+            Naming the stamp and the wait.
+
+        """
+        if self.awaited_ns is not None and wall - self._since > self.timeout:
+            raise LockstepTimeoutError(
+                f'no wrench command stamped t = {self.awaited_ns * 1e-9:.3f} s arrived within '
+                f'{self.timeout:g} s: the controller, guidance or the trajectory publisher '
+                'stopped answering (see their logs)')

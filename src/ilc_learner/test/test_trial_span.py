@@ -1,0 +1,112 @@
+"""The trial is the span of auv/reference: what a ROS graph's bag holds around it is left out."""
+
+from pathlib import Path
+import subprocess
+import sys
+
+from ilc_learner.cli import main
+from ilc_learner.trial import read_trial, Trial
+from larc_guidance.profile import FeedforwardProfile, load_profile
+from larc_guidance.trajectory import NetCageSpiral
+import numpy as np
+import pytest
+
+SHORT = NetCageSpiral(spiral_duration=10.0, helix_duration=20.0, spiral_turn_rate=0.3,
+                      depth_span=2.0)
+OFFSET = (0.0, 0.1, -0.05)
+
+
+def learned(bag: Path, config: Path, out: Path) -> FeedforwardProfile:
+    """Learn from ``bag`` through the CLI and return the profile it wrote."""
+    assert main([str(bag), '--out', str(out), '--config', str(config)]) == 0
+    return load_profile(out)
+
+
+def assert_same_trial(trial: Trial, expected: Trial) -> None:
+    """Assert that two trials hold the same samples on the trial timebase."""
+    np.testing.assert_array_equal(trial.t, expected.t)
+    for name in ('position', 'reference_position', 'path_error', 'attitude_error'):
+        np.testing.assert_allclose(getattr(trial, name), getattr(expected, name), rtol=0.0,
+                                   atol=1e-12, err_msg=name)
+
+
+def assert_same_profile(profile: FeedforwardProfile, expected: FeedforwardProfile) -> None:
+    """Assert that two profiles hold the same offsets and metrics."""
+    np.testing.assert_array_equal(profile.times, expected.times)
+    np.testing.assert_allclose(profile.offsets, expected.offsets, rtol=0.0, atol=1e-12)
+    assert profile.metadata.metrics == pytest.approx(expected.metadata.metrics, abs=1e-12)
+
+
+@pytest.fixture
+def clean(tmp_path: Path, config_file: Path, bags) -> tuple[Trial, FeedforwardProfile]:
+    """Return the trial and the learned profile of a bag holding exactly the trial."""
+    bag = bags.write(tmp_path / 'clean')
+    return read_trial(bag), learned(bag, config_file, tmp_path / 'clean.csv')
+
+
+def test_odometry_after_the_route_is_left_out(tmp_path: Path, config_file: Path, bags,
+                                              clean) -> None:
+    # Half a second more odometry at 100 Hz, the vehicle drifting off, no references: the
+    # trajectory publisher stopped at the route's end, the recorder did not.
+    bag = bags.write(tmp_path / 'after', after=0.5)
+    assert_same_trial(read_trial(bag, duration=SHORT.duration), clean[0])
+    assert_same_profile(learned(bag, config_file, tmp_path / 'after.csv'), clean[1])
+
+
+def test_odometry_before_the_first_reference_is_left_out(tmp_path: Path, config_file: Path,
+                                                         bags, clean) -> None:
+    # A vehicle on wall time: ROS time 1000 s at trial start, the recorder running for 2 s
+    # before the trajectory publisher's first reference and 0.5 s after its last.
+    bag = bags.write(tmp_path / 'vehicle', start=1000.0, before=2.0, after=0.5)
+    assert_same_trial(read_trial(bag, duration=SHORT.duration), clean[0])
+    assert_same_profile(learned(bag, config_file, tmp_path / 'vehicle.csv'), clean[1])
+
+
+def test_odometry_republished_at_the_start_stamp_counts_once(tmp_path: Path,
+                                                             config_file: Path, bags,
+                                                             clean) -> None:
+    # A simulator holding t = 0 republishes odometry stamped 0 until the stack is up; the
+    # last one recorded at the stamp (the trial's own, at OFFSET) is kept.
+    bag = bags.write(tmp_path / 'held', held_start=5)
+    trial = read_trial(bag)
+    assert trial.t[0] == 0.0 and trial.t[1] > 0.0
+    np.testing.assert_allclose(trial.path_error[0], OFFSET, atol=1e-9)
+    assert_same_trial(trial, clean[0])
+    assert_same_profile(learned(bag, config_file, tmp_path / 'held.csv'), clean[1])
+
+
+def test_odometry_a_step_after_the_last_reference_is_paired_up_to_the_route_end(
+        tmp_path: Path, bags) -> None:
+    # The last reference is a step short of the route's end: the odometry at the end is
+    # paired with it, advanced by one step with the Taylor error |jerk| dt^3 / 6 of the
+    # helix (jerk R omega2^3, 4.4e-9 m); the odometry past the end is not.
+    dt = 0.01
+    taylor = SHORT.cage_radius * SHORT.helix_turn_rate**3 * dt**3 / 6.0
+    bag = bags.write(tmp_path / 'bag', references_until=SHORT.duration - dt, after=0.5)
+    trial = read_trial(bag, duration=SHORT.duration)
+    assert trial.t[-1] == pytest.approx(SHORT.duration, abs=1e-12)
+    assert trial.t[-2] == pytest.approx(SHORT.duration - dt, abs=1e-12)
+    np.testing.assert_allclose(trial.reference_position[-1],
+                               SHORT.sample(SHORT.duration).position, rtol=0.0,
+                               atol=1.01 * taylor)
+    np.testing.assert_allclose(trial.path_error[-1], OFFSET, rtol=0.0, atol=1.01 * taylor)
+    # Without the route's duration the bag alone ends the trial at its last reference.
+    assert read_trial(bag).t[-1] == pytest.approx(SHORT.duration - 0.01, abs=1e-12)
+
+
+def test_a_bag_of_a_longer_route_is_refused_without_a_traceback(tmp_path: Path,
+                                                                config_file: Path,
+                                                                bags) -> None:
+    longer = NetCageSpiral(spiral_duration=10.0, helix_duration=25.0, spiral_turn_rate=0.3,
+                           depth_span=2.0)
+    bag = bags.write(tmp_path / 'bag', trajectory=longer)
+    out = tmp_path / 'k1.csv'
+    result = subprocess.run(
+        [sys.executable, '-m', 'ilc_learner.cli', str(bag), '--out', str(out), '--config',
+         str(config_file)], capture_output=True, text=True, check=False, timeout=120)
+    assert result.returncode == 1, result.stderr
+    assert 'Traceback' not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('learn: '), result.stderr
+    assert 'auv/reference reaches trial time 35.00 s, outside the route [0, 30.00] s' in lines[0]
+    assert not out.exists()

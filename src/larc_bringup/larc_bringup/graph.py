@@ -1,0 +1,239 @@
+"""
+Fly one trial through the ROS 2 node graph: every node its own OS process.
+
+What ``run_sil.sh --backend ros`` does, for machines without ``ros2 launch`` (the Jazzy
+wheels from the Python package registry have no launch or ros2cli): start the processes of
+:func:`larc_bringup.stack.plan_stack`, each with its log in ``OUT/logs/<node>.log``; end
+the trial when the trajectory publisher reports the route complete; stop the nodes with
+SIGINT (then SIGTERM, then SIGKILL) and the recorder last; name every process that failed;
+and check that the bag reaches the route's end. No ROS import: it only manages processes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+import importlib.util
+import os
+from pathlib import Path
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from typing import IO
+import uuid
+
+from larc_bringup.stack import (
+    CONFIG_FILES,
+    NodeProcess,
+    overrides_document,
+    plan_stack,
+    StackSettings,
+)
+from larc_common.files import OutputExistsError
+import yaml
+
+_POLL_S = 0.05
+_STOP_WAITS_S = (5.0, 3.0)  # after SIGINT, after SIGTERM; then SIGKILL
+_RECORDER_STOP_WAITS_S = (30.0, 5.0)  # closing a long trial's bag takes a while
+_DRAIN_S = 0.3  # lets the recorder take the last messages in flight before it stops
+
+
+class GraphError(RuntimeError):
+    """The trial in the graph failed; the message names each failed process and its log."""
+
+
+@dataclass(frozen=True)
+class GraphResult:
+    """What a graph trial produced: the bag, the logs and the wall time [s]."""
+
+    bag: Path
+    logs: Path
+    wall_s: float
+
+
+def find_executable(process: NodeProcess) -> Path:
+    """
+    Return the program of ``process``: a console script beside this Python, or ``ros2 run``'s.
+
+    Raises
+    ------
+    GraphError
+        If neither place has it.
+
+    """
+    beside = Path(sys.executable).with_name(process.executable)
+    if beside.is_file() and os.access(beside, os.X_OK):
+        return beside
+    for prefix in filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)):
+        candidate = Path(prefix) / 'lib' / process.package / process.executable
+        if candidate.is_file() and os.access(candidate, os.X_OK):
+            return candidate
+    raise GraphError(f'cannot find {process.package}/{process.executable}: run '
+                     'scripts/setup.sh, or build and source the colcon workspace')
+
+
+def command_line(process: NodeProcess, executable: Path, overrides: Path | None) -> list[str]:
+    """Return the argv that starts ``process`` with its parameter files."""
+    argv = [str(executable), *process.arguments, '--ros-args', '-r',
+            f'__node:={process.name}']
+    for path in process.params_files:
+        argv += ['--params-file', str(path)]
+    if overrides is not None:
+        argv += ['--params-file', str(overrides)]
+    return argv
+
+
+class _Running:
+    """A started process, its log file and what became of it."""
+
+    def __init__(self, process: NodeProcess, popen: subprocess.Popen[bytes], log: Path,
+                 log_file: IO[bytes]) -> None:
+        self.process = process
+        self.popen = popen
+        self.log = log
+        self.log_file = log_file
+        self.escalated = ''
+
+    def describe(self, logs_shown: Path) -> str:
+        """One line: the process, its exit status and the last line of its log."""
+        status = self.popen.returncode
+        how = (f'was killed by {signal.Signals(-status).name}' if status is not None
+               and status < 0 else f'exited with status {status}')
+        if self.escalated:
+            how += f' (it ignored {self.escalated})'
+        last = _last_line(self.log)
+        return (f'{self.process.name} {how}' + (f': {last}' if last else '')
+                + f' (log: {logs_shown / self.log.name})')
+
+
+def _last_line(path: Path) -> str:
+    try:
+        lines = path.read_text(encoding='utf-8', errors='replace').strip().splitlines()
+    except OSError:
+        return ''
+    return lines[-1].strip() if lines else ''
+
+
+def _stop(running: _Running, waits: Sequence[float], *, interrupted: bool = False) -> None:
+    """Stop a process: SIGINT (unless sent already), SIGTERM, SIGKILL, waiting between."""
+    popen = running.popen
+    for sig, wait in zip((signal.SIGINT, signal.SIGTERM), waits, strict=True):
+        if popen.poll() is not None:
+            return
+        # A second SIGINT would interrupt the node's own clean-up (rclpy passes it on as
+        # KeyboardInterrupt), so each signal is sent once.
+        if not (sig == signal.SIGINT and interrupted):
+            popen.send_signal(sig)
+        try:
+            popen.wait(timeout=wait)
+            return
+        except subprocess.TimeoutExpired:
+            running.escalated = sig.name
+    if popen.poll() is None:
+        popen.kill()
+        popen.wait()
+        running.escalated = 'SIGINT and SIGTERM'
+
+
+def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
+              timeout: float | None = None) -> GraphResult:
+    """
+    Fly one trial in the node graph and return its bag (see the module docstring).
+
+    Raises
+    ------
+    larc_common.files.OutputExistsError
+        If the bag directory exists.
+    GraphError
+        If a parameter file or a program is missing, a process failed or ignored its
+        stop, or the route did not complete within ``timeout`` [s, wall clock].
+
+    """
+    out = settings.bag
+    if out.exists():
+        raise OutputExistsError(f'{out} exists; choose another --out or remove the old trial')
+    for name in CONFIG_FILES:
+        if not (settings.config_dir / name).is_file():
+            raise GraphError(f'{settings.config_dir / name} is not a file: --config-dir '
+                             f'needs {", ".join(CONFIG_FILES)}')
+    plan = []
+    for process in plan_stack(settings):
+        absent = [m for m in process.requires if importlib.util.find_spec(m) is None]
+        if absent:
+            say(f'graph: not starting {process.name}: {", ".join(absent)} is not installed '
+                '(the Jazzy wheels from the Python package registry lack it)')
+            continue
+        plan.append((process, find_executable(process)))
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = out.parent / f'.{out.name}.run-{uuid.uuid4().hex[:8]}'
+    logs = staging / 'logs'
+    logs.mkdir(parents=True)
+    env = {**os.environ, 'PYTHONUNBUFFERED': '1', 'RCUTILS_COLORIZED_OUTPUT': '0'}
+    running: list[_Running] = []
+    failures: list[_Running] = []
+    start = time.monotonic()
+    complete = False
+    interrupted = False
+    try:
+        for process, executable in plan:
+            overrides = None
+            if process.overrides:
+                overrides = logs / f'{process.name}.params.yaml'
+                overrides.write_text(yaml.safe_dump(overrides_document(process),
+                                                    sort_keys=False), encoding='utf-8')
+            argv = command_line(process, executable, overrides)
+            log = logs / f'{process.name}.log'
+            log_file = log.open('wb')
+            say('graph: ' + shlex.join(argv))
+            running.append(_Running(process, subprocess.Popen(
+                argv, stdout=log_file, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                env=env, start_new_session=True), log, log_file))
+        say(f'graph: {len(running)} processes started; logs in {out / "logs"}')
+        while not complete and not failures:
+            time.sleep(_POLL_S)
+            for item in running:
+                status = item.popen.poll()
+                if status is None:
+                    continue
+                if item.process.role == 'done' and status == 0:
+                    complete = True
+                else:
+                    failures.append(item)
+            if timeout is not None and time.monotonic() - start > timeout and not complete:
+                raise GraphError(f'the route did not complete within {timeout:g} s of wall '
+                                 f'clock; logs in {out / "logs"}')
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        nodes = [item for item in running if item.process.role != 'recorder']
+        recorders = [item for item in running if item.process.role == 'recorder']
+        for item in nodes:
+            if item.popen.poll() is None:
+                item.popen.send_signal(signal.SIGINT)
+        for item in nodes:
+            _stop(item, _STOP_WAITS_S, interrupted=True)
+        time.sleep(_DRAIN_S if recorders else 0.0)
+        for item in recorders:
+            _stop(item, _RECORDER_STOP_WAITS_S)
+        for item in running:
+            item.log_file.close()
+            if item not in failures and (item.popen.returncode != 0 or item.escalated):
+                failures.append(item)
+        if out.exists():
+            logs.rename(out / 'logs')
+            staging.rmdir()
+        else:
+            staging.rename(out)
+    wall = time.monotonic() - start
+    shown = out / 'logs'
+    if interrupted:
+        raise GraphError(f'interrupted; the stack is stopped, logs in {shown}')
+    if failures:
+        raise GraphError('the trial failed: ' + '; '.join(
+            item.describe(shown) for item in failures))
+    if not (out / 'metadata.yaml').is_file():
+        raise GraphError(f'the recorder wrote no bag at {out}; see {shown}')
+    return GraphResult(bag=out, logs=shown, wall_s=wall)

@@ -1,0 +1,210 @@
+"""
+ROS 2 node ``larc_recorder``: records the trial topics into a rosbag2, as ``ros2 bag record``.
+
+The ROS 2 Jazzy wheels have no rosbag2, so this node records :data:`TRIAL_TOPICS` with the
+embedded runner's writer (:mod:`larc_bringup.recording`): same topics, types, offered QoS and
+bag layout. Messages are taken serialized (``raw=True``: no deserialization) with the
+contract's QoS and stamped with their receive time on the node's clock, which is the
+simulation time under ``use_sim_time:=true`` (as ``ros2 bag record --use-sim-time``; 0 until
+the first ``/clock``). Topics whose message package is missing (the TF topics without
+``tf2_msgs``) are skipped, with a warning at start.
+
+SIGINT and SIGTERM stop it cleanly: rclpy 7.1 (Jazzy) installs handlers for both that shut the
+context down, so the executor ends with ``ExternalShutdownException`` between two callbacks,
+never inside a write; the bag is then closed and moved into place, and the process exits 0
+after a summary line. On an error the bag is discarded: a bag path holds a complete bag or
+nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from functools import partial
+import importlib
+import signal
+import sys
+import time
+from typing import Any
+
+from larc_bringup.recording import (
+    ConnectionWatch,
+    message_class_path,
+    NODE_NAME,
+    plan_recording,
+    RecorderConfig,
+    Recording,
+    SCHEMA,
+)
+from larc_common.files import OutputExistsError
+from larc_common.params import ParameterError
+from larc_common.rclpy_adapters import declare_parameters, qos_profile
+from larc_common.topics import absolute_name, TopicSpec, TRIAL_TOPICS
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+RECORD_DEPTH = 1000
+"""History depth of the recording subscriptions: 10 s at 100 Hz of slack when the recorder
+falls behind a fast lockstep trial, where a depth of 10 would drop messages silently."""
+GATE_TOPICS_DELAY_S = 1.0
+"""The start gates count the subscriptions of the ``subscribe_last`` topics (the simulator's
+of the odometry, the trajectory publisher's of the reference on a vehicle): the recorder
+subscribes to them this long after the others [s, steady clock], so that by the time a gate
+sees the recorder every writer has matched its other readers too (discovery between
+running participants takes milliseconds) and the bag holds trial time 0 of every topic."""
+DRAIN_IDLE_S = 0.3
+"""On a stop, keep taking messages until none came for this long [s], so the bag ends
+where the trial did rather than where the recorder had got to."""
+DRAIN_LIMIT_S = 30.0
+"""The longest such drain [s]."""
+CONNECTION_CHECK_PERIOD_S = 0.5
+"""Period of the check for matched publishers, on the steady clock [s] (sim time may stand)."""
+
+
+class RecorderNode(Node):
+    """Subscribe to every recordable trial topic and write what arrives into the bag."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        config = RecorderConfig.from_values(declare_parameters(self, SCHEMA))
+        classes: dict[str, Any] = {}
+        plan = plan_recording(TRIAL_TOPICS, partial(_import_message, classes))
+        self.recording = Recording(config.output, plan.recorded, storage=config.storage,
+                                   namespace=config.namespace)
+        self._classes = classes
+        self._namespace = config.namespace
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        try:
+            self._recorded: dict[str, Any] = {}
+            for spec in plan.recorded:
+                if spec.name not in config.subscribe_last:
+                    self._subscribe(spec)
+            self._watch = ConnectionWatch(tuple(absolute_name(spec, config.namespace)
+                                                for spec in plan.recorded))
+            self._gated = [spec for spec in plan.recorded if spec.name in config.subscribe_last]
+            self._gate_timer = self.create_timer(GATE_TOPICS_DELAY_S, self._on_gate_topics,
+                                                 clock=steady)
+            self._connection_timer = self.create_timer(
+                CONNECTION_CHECK_PERIOD_S, self._on_connection_check, clock=steady)
+        except Exception:
+            if self.context.ok():
+                self.recording.abort()
+                raise
+            # SIGINT or SIGTERM during start-up shut the context down: the executor stops at
+            # once and the bag is closed, complete with the connections set up.
+            return
+        except BaseException:
+            self.recording.abort()
+            raise
+        logger = self.get_logger()
+        logger.info(f'recording {len(plan.recorded)} topics into {self.recording.path} '
+                    f'({config.storage})')
+        skipped = plan.skipped_report(config.namespace)
+        if skipped is not None:
+            logger.warning(skipped)
+
+    def _subscribe(self, spec: TopicSpec) -> None:
+        name = absolute_name(spec, self._namespace)
+        qos = replace(spec.qos, depth=max(spec.qos.depth, RECORD_DEPTH))
+        self._recorded[name] = self.create_subscription(
+            self._classes[spec.msgtype], name, partial(self._on_message, spec),
+            qos_profile(qos), raw=True)
+
+    def _on_gate_topics(self) -> None:
+        self.destroy_timer(self._gate_timer)
+        for spec in self._gated:
+            self._subscribe(spec)
+
+    def _on_message(self, spec: TopicSpec, data: bytes) -> None:
+        self.recording.write(spec, bytes(data), self.get_clock().now().nanoseconds)
+
+    def _on_connection_check(self) -> None:
+        line = self._watch.update({name: subscription.get_publisher_count()
+                                   for name, subscription in self._recorded.items()})
+        if line is not None:
+            self.get_logger().info(line)
+            self.destroy_timer(self._connection_timer)
+
+
+_STOP: list[int] = []
+
+
+def _request_stop(signum: int, frame: Any) -> None:
+    """Ask the recording loop to drain and close the bag (SIGINT, SIGTERM)."""
+    _STOP.append(signum)
+
+
+def _import_message(classes: dict[str, Any], msgtype: str) -> bool:
+    """Import the class of ``msgtype`` into ``classes``; return whether it exists here."""
+    module, name = message_class_path(msgtype)
+    try:
+        classes[msgtype] = getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError):
+        return False
+    return True
+
+
+def main(args: list[str] | None = None) -> None:
+    """Record until SIGINT or SIGTERM; exit 1 on a bad parameter or an existing output."""
+    # Our own handlers instead of rclpy's: those shut the context down at once, and a
+    # recorder must first take what is still in flight (see DRAIN_IDLE_S).
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _request_stop)
+    node: RecorderNode | None = None
+    executor: SingleThreadedExecutor | None = None
+    failure: str | None = None
+    summary = ''
+    try:
+        try:
+            executor = SingleThreadedExecutor()
+            node = RecorderNode()
+        except (ParameterError, OutputExistsError) as exc:
+            failure = str(exc)
+        except Exception:
+            if rclpy.ok():
+                raise
+            failure = 'stopped during start-up, before the bag was opened: nothing written'
+        if executor is not None and node is not None:
+            summary = _record(executor, node)
+    except OSError as exc:  # a full disk, a vanished directory: the bag is discarded
+        failure = f'recording failed, nothing written: {exc}'
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    if failure is not None:
+        print(f'{NODE_NAME}: {failure}', file=sys.stderr)
+        sys.exit(1)
+    print(f'{NODE_NAME}: {summary}')
+
+
+def _record(executor: SingleThreadedExecutor, node: RecorderNode) -> str:
+    """Spin ``node`` until shutdown, then close its bag; abort the bag on any error."""
+    try:
+        try:
+            # The executor was made while the context was valid, so a stop during start-up
+            # ends it here (returning or raising) instead of failing to build one.
+            executor.add_node(node)
+            while rclpy.ok() and not _STOP:
+                executor.spin_once(timeout_sec=0.1)
+            deadline = time.monotonic() + DRAIN_LIMIT_S
+            while rclpy.ok() and time.monotonic() < deadline:
+                before = node.recording.total
+                executor.spin_once(timeout_sec=DRAIN_IDLE_S)
+                if node.recording.total == before:
+                    break
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        return node.recording.close()
+    except BaseException:
+        node.recording.abort()
+        raise
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,262 @@
+"""
+The recorder of the ROS graph without ROS: which topics it records, its bag and its report.
+
+``larc_recorder`` (:mod:`larc_bringup.recorder_node`) stands in for ``ros2 bag record``, which
+the ROS 2 Jazzy wheels do not provide. It records the topics of
+:data:`larc_common.topics.TRIAL_TOPICS` into the same rosbag2 as the embedded runner (through
+:class:`larc_common.bag.BagRecorder`: MCAP or sqlite3, bag format 9, complete or absent), so
+nothing downstream of a bag can tell which executor produced it.
+
+A topic whose message package cannot be imported here is not recorded, and the recorder
+says so once at start with the reason (:func:`plan_recording`): the TF topics need
+``tf2_msgs``, which the wheels lack. They are never faked with a look-alike type.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from larc_common.bag import BagRecorder, STORAGES
+from larc_common.files import OutputExistsError
+from larc_common.params import ParameterError, ParamSpec, ParamValue
+from larc_common.topics import absolute_name, TopicSpec
+
+NODE_NAME = 'larc_recorder'
+
+SCHEMA: tuple[ParamSpec, ...] = (
+    ParamSpec('output', '', 'bag directory to create (required; it must not exist yet)'),
+    ParamSpec('storage', 'mcap', 'bag storage plugin: mcap (the Jazzy default) or sqlite3'),
+    ParamSpec('namespace', '',
+              'namespace of the relative topic names: auv/odometry is recorded as '
+              '/<namespace>/auv/odometry (as the stack was launched)'),
+    ParamSpec('subscribe_last', ('auv/odometry',),
+              'topics subscribed a moment after the others: those whose subscriptions a '
+              "start gate counts (the simulator's odometry; a vehicle trial's reference), so "
+              'a gate that sees the recorder sees it connected to everything'),
+)
+"""Every parameter of the recorder node."""
+
+_WHEELS_LACK = frozenset({'tf2_msgs'})
+"""Message packages the ROS 2 Jazzy wheels from the Python package registry do not ship."""
+
+
+@dataclass(frozen=True)
+class RecorderConfig:
+    """
+    Validated recorder settings.
+
+    Attributes
+    ----------
+    output
+        The bag directory to create.
+    storage
+        A key of :data:`larc_common.bag.STORAGES` (``'mcap'`` or ``'sqlite3'``).
+    namespace
+        Prefix of the relative topic names, as :class:`~larc_common.bag.BagRecorder` takes.
+    subscribe_last
+        Contract names of the topics to subscribe to last.
+
+    """
+
+    output: Path
+    storage: str
+    namespace: str
+    subscribe_last: tuple[str, ...] = ()
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, ParamValue]) -> RecorderConfig:
+        """
+        Build from resolved parameter values (see :data:`SCHEMA`).
+
+        Raises
+        ------
+        ParameterError
+            For an empty ``output`` or an unknown ``storage``, with what to pass.
+
+        """
+        output, storage, namespace = values['output'], values['storage'], values['namespace']
+        if not isinstance(output, str) or not output.strip():
+            raise ParameterError('parameter output is required: the bag directory to create, '
+                                 'e.g. --ros-args -p output:=bags/trial_000')
+        if storage not in STORAGES:
+            raise ParameterError(f'parameter storage {storage!r} is not one of '
+                                 f'{", ".join(sorted(STORAGES))}')
+        last = values['subscribe_last']
+        assert isinstance(last, tuple)
+        return cls(output=Path(output), storage=str(storage), namespace=str(namespace),
+                   subscribe_last=tuple(str(name) for name in last))
+
+
+def message_class_path(msgtype: str) -> tuple[str, str]:
+    """
+    Return the Python module and class name of a ROS message type name.
+
+    ``'nav_msgs/msg/Odometry'`` gives ``('nav_msgs.msg', 'Odometry')``.
+
+    Raises
+    ------
+    ValueError
+        If ``msgtype`` is not of the form ``<package>/msg/<Name>``.
+
+    """
+    parts = msgtype.split('/')
+    if len(parts) != 3 or parts[1] != 'msg' or not all(parts):
+        raise ValueError(f'{msgtype!r} is not a message type name of the form '
+                         '<package>/msg/<Name>')
+    return f'{parts[0]}.msg', parts[2]
+
+
+@dataclass(frozen=True)
+class SkippedTopic:
+    """A topic of the contract that is not recorded, and why."""
+
+    spec: TopicSpec
+    reason: str
+
+
+@dataclass(frozen=True)
+class RecordingPlan:
+    """
+    The topics a recorder records and the ones it skips.
+
+    Attributes
+    ----------
+    recorded
+        In the contract's order.
+    skipped
+        With the reason, for the start-up log.
+
+    """
+
+    recorded: tuple[TopicSpec, ...]
+    skipped: tuple[SkippedTopic, ...]
+
+    def skipped_report(self, namespace: str = '') -> str | None:
+        """Return the one warning line that lists the skipped topics, or None if none is."""
+        if not self.skipped:
+            return None
+        by_reason: dict[str, list[str]] = {}
+        for skipped in self.skipped:
+            by_reason.setdefault(skipped.reason, []).append(
+                absolute_name(skipped.spec, namespace))
+        return 'not recording ' + '; '.join(f'{", ".join(names)}: {reason}'
+                                            for reason, names in by_reason.items())
+
+
+def plan_recording(specs: Iterable[TopicSpec],
+                   importable: Callable[[str], bool]) -> RecordingPlan:
+    """
+    Split ``specs`` into the topics to record and the ones to skip.
+
+    Parameters
+    ----------
+    specs
+        The topics of the contract, e.g. :data:`larc_common.topics.TRIAL_TOPICS`.
+    importable
+        Whether the message class of a type name (``'nav_msgs/msg/Odometry'``) can be
+        imported here; a subscription needs it even for serialized messages.
+
+    """
+    recorded: list[TopicSpec] = []
+    skipped: list[SkippedTopic] = []
+    for spec in specs:
+        if importable(spec.msgtype):
+            recorded.append(spec)
+            continue
+        package = spec.msgtype.split('/')[0]
+        hint = (f'; the ROS 2 Jazzy wheels do not ship {package}, install '
+                f'ros-jazzy-{package.replace("_", "-")} to record it'
+                if package in _WHEELS_LACK else '')
+        skipped.append(SkippedTopic(spec, f'{spec.msgtype} cannot be imported{hint}'))
+    return RecordingPlan(tuple(recorded), tuple(skipped))
+
+
+class ConnectionWatch:
+    """
+    Tell once when every recorded topic has a matched publisher.
+
+    Parameters
+    ----------
+    names
+        The topic names to watch.
+
+    """
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self._names = tuple(names)
+        self.connected = False
+
+    def update(self, publisher_counts: Mapping[str, int]) -> str | None:
+        """Return the log line the first time every topic has a publisher, else None."""
+        if self.connected or not self._names:
+            return None
+        if all(publisher_counts.get(name, 0) > 0 for name in self._names):
+            self.connected = True
+            return f'all {len(self._names)} topics connected'
+        return None
+
+
+class Recording:
+    """
+    A :class:`~larc_common.bag.BagRecorder` of serialized messages that counts per topic.
+
+    Parameters
+    ----------
+    path
+        The bag directory to create; it must not exist.
+    topics
+        The topics to record.
+    storage, namespace
+        As :class:`~larc_common.bag.BagRecorder` takes them.
+
+    Raises
+    ------
+    larc_common.files.OutputExistsError
+        If ``path`` exists (nothing is written then).
+
+    """
+
+    def __init__(self, path: str | Path, topics: Sequence[TopicSpec], *, storage: str = 'mcap',
+                 namespace: str = '') -> None:
+        try:
+            self._bag = BagRecorder(path, topics, storage=storage, namespace=namespace)
+        except OutputExistsError as exc:
+            # The recorder has no --force: it never overwrites a bag.
+            raise OutputExistsError(f'{path} exists; choose another output directory (the '
+                                    'recorder never overwrites a bag)') from exc
+        self.path = self._bag.path
+        self.names = {spec.name: absolute_name(spec, namespace) for spec in topics}
+        self.counts = dict.fromkeys(self.names, 0)
+
+    def write(self, spec: TopicSpec, data: bytes, timestamp_ns: int) -> None:
+        """Record the CDR ``data`` of one message on ``spec`` received at ``timestamp_ns``."""
+        self._bag.write_raw(spec, data, timestamp_ns)
+        self.counts[spec.name] += 1
+
+    @property
+    def total(self) -> int:
+        """Messages written so far."""
+        return sum(self.counts.values())
+
+    def close(self) -> str:
+        """Finish the bag, move it into place and return the summary line."""
+        self._bag.close()
+        return self.summary()
+
+    def abort(self) -> None:
+        """Discard the bag: nothing is left at ``path`` or beside it."""
+        self._bag.abort()
+
+    def summary(self) -> str:
+        """Return one line: messages per topic, the total and the bag path."""
+        written = ', '.join(f'{self.names[name]} {count}'
+                            for name, count in self.counts.items() if count)
+        silent = [self.names[name] for name, count in self.counts.items() if not count]
+        line = f'{self.total} messages in {self.path}'
+        if written:
+            line += f': {written}'
+        if silent:
+            line += f'; none on {", ".join(silent)}'
+        return line

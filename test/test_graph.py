@@ -1,0 +1,154 @@
+"""
+The node graph for real: run_sil.sh --backend ros, each node its own process, over DDS.
+
+Needs rclpy (scripts/setup.sh installs the Jazzy wheels); skipped with the reason elsewhere.
+Each test runs in a DDS domain of its own so that nothing else on the machine joins in.
+"""
+
+import os
+from pathlib import Path
+import subprocess
+import sys
+import time
+
+from ilc_learner.cli import learn
+from ilc_learner.metrics import trial_metrics
+from ilc_learner.trial import read_trial
+from ilc_learner.update import DEFAULT_GAIN, QFilter
+from larc_bringup.embedded import run_trial, TrialSettings
+import pytest
+
+pytest.importorskip('rclpy', reason='the node graph needs rclpy: run scripts/setup.sh')
+
+ROOT = Path(__file__).resolve().parents[1]
+RUN_SIL = ROOT / 'scripts' / 'run_sil.sh'
+NODES = ('auv_sim_node', 'trajectory_publisher', 'ffc_los_guidance', 'larc_controller',
+         'larc_recorder')
+WINDOW = (5.0, 60.0)
+
+
+def _env(domain: int) -> dict[str, str]:
+    return {**os.environ, 'ROS_DOMAIN_ID': str(domain)}
+
+
+def _run_sil(*args: str, domain: int, timeout: float = 300.0) -> subprocess.CompletedProcess:
+    return subprocess.run(['bash', str(RUN_SIL), *args], env=_env(domain), timeout=timeout,
+                          capture_output=True, text=True, check=False)
+
+
+def test_graph_trial_flies_the_embedded_runners_loop(short_configs, tmp_path):
+    """Separate processes, a complete MCAP bag, learnable, and the same errors as embedded."""
+    bag = tmp_path / 'graph'
+    result = _run_sil('--backend', 'ros', '--config-dir', str(short_configs['dir']),
+                      '--out', str(bag), domain=61)
+    assert result.returncode == 0, result.stderr[-3000:]
+    started = [line for line in result.stderr.splitlines() if line.startswith('graph: /')]
+    assert [Path(line.split()[1]).name for line in started] == list(NODES)
+    for name in NODES:  # each its own process, with its own log
+        assert (bag / 'logs' / f'{name}.log').is_file()
+    assert not list(tmp_path.glob('.graph*')), 'no staging directory left behind'
+
+    mcap_reader = pytest.importorskip('mcap.reader')
+    with (bag / 'graph.mcap').open('rb') as stream:
+        summary = mcap_reader.make_reader(stream).get_summary()
+    topics = {channel.topic for channel in summary.channels.values()}
+    assert {'/auv/odometry', '/auv/reference', '/auv/wrench_command', '/clock'} <= topics
+
+    trial = read_trial(bag)
+    assert trial.t[0] == 0.0 and trial.t[-1] == pytest.approx(60.0)
+    embedded = run_trial(TrialSettings(
+        controller_type='arc', profile=None, bag=tmp_path / 'embedded',
+        sim_config=short_configs['sim'], guidance_config=short_configs['guidance'],
+        controller_config=short_configs['controller']))
+    graph_totals = trial_metrics(trial, WINDOW)
+    embedded_totals = trial_metrics(read_trial(embedded.bag), WINDOW)
+    for kind in ('mae', 'mse'):
+        assert graph_totals[kind]['total'] == pytest.approx(embedded_totals[kind]['total'],
+                                                            rel=0.10)
+    learn(bag, tmp_path / 'k1.profile.csv', previous_path=None,
+          config=short_configs['guidance'], gain=DEFAULT_GAIN, q_filter=QFilter('unity'), dt=0.01,
+          force=False)
+    assert (tmp_path / 'k1.profile.csv').stat().st_size > 0
+
+
+def test_graph_refuses_an_existing_out_and_leaves_it_alone(short_configs, tmp_path):
+    bag = tmp_path / 'old'
+    bag.mkdir()
+    (bag / 'keep.txt').write_text('old trial')
+    result = _run_sil('--backend', 'ros', '--config-dir', str(short_configs['dir']),
+                      '--out', str(bag), domain=62, timeout=60.0)
+    assert result.returncode == 1
+    assert 'exists' in result.stderr.strip().splitlines()[-1]
+    assert 'Traceback' not in result.stderr
+    assert [p.name for p in bag.iterdir()] == ['keep.txt']
+
+
+def test_a_node_that_fails_is_named_with_its_status_and_log(short_configs, tmp_path):
+    profile = tmp_path / 'missing.profile.csv'
+    bag = tmp_path / 'bad'
+    result = _run_sil('--backend', 'ros', '--config-dir', str(short_configs['dir']),
+                      '--controller', 'larc', '--profile', str(profile), '--out', str(bag),
+                      domain=63, timeout=120.0)
+    assert result.returncode == 1
+    last = result.stderr.strip().splitlines()[-1]
+    assert 'ffc_los_guidance exited with status 1' in last
+    assert str(bag / 'logs' / 'ffc_los_guidance.log') in last
+    assert 'Traceback' not in (bag / 'logs' / 'ffc_los_guidance.log').read_text()
+    assert not (bag / 'metadata.yaml').exists()
+
+
+def _vehicle_route(short_configs, tmp_path) -> Path:
+    """Write a 12 s route in a 2 m cage: flown on the wall clock, so kept short."""
+    config = tmp_path / 'vehicle_config'
+    config.mkdir()
+    guidance = short_configs['guidance'].read_text()
+    for old, new in (('spiral_duration: 20.0', 'spiral_duration: 8.0'),
+                     ('helix_duration: 40.0', 'helix_duration: 4.0'),
+                     ('cage_radius: 9.7', 'cage_radius: 2.0')):
+        assert old in guidance
+        guidance = guidance.replace(old, new)
+    (config / 'larc_guidance.yaml').write_text(guidance)
+    for name in ('auv_sim.yaml', 'larc_dynamics_ctrl.yaml'):
+        (config / name).write_text((ROOT / 'config' / name).read_text())
+    return config
+
+
+def test_vehicle_trial_with_the_simulator_as_stand_in_driver(short_configs, tmp_path):
+    config = _vehicle_route(short_configs, tmp_path)
+    driver_params = tmp_path / 'driver.yaml'
+    driver_params.write_text('/auv_sim_node:\n  ros__parameters:\n    publish_clock: false\n'
+                             '    use_sim_time: false\n    real_time_factor: 1.0\n')
+    driver = subprocess.Popen(
+        [str(Path(sys.executable).with_name('auv_sim_node')), '--ros-args', '--params-file',
+         str(config / 'auv_sim.yaml'), '--params-file', str(driver_params)],
+        env=_env(64), stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        time.sleep(1.0)
+        bag = tmp_path / 'vehicle'
+        result = _run_sil('--backend', 'ros', '--vehicle', '--config-dir', str(config),
+                          '--out', str(bag), domain=64, timeout=120.0)
+        assert result.returncode == 0, result.stderr[-3000:]
+        names = [Path(line.split()[1]).name for line in result.stderr.splitlines()
+                 if line.startswith('graph: /')]
+        assert 'auv_sim_node' not in names and 'larc_recorder' in names
+        trial = read_trial(bag)
+        assert trial.t[-1] == pytest.approx(12.0)
+        learn(bag, tmp_path / 'k1.profile.csv', previous_path=None,
+              config=config / 'larc_guidance.yaml', gain=DEFAULT_GAIN, q_filter=QFilter('unity'), dt=0.01,
+              force=False)
+    finally:
+        driver.terminate()
+        driver.wait(timeout=10)
+
+
+def test_vehicle_trial_without_a_driver_says_so(short_configs, tmp_path):
+    config = _vehicle_route(short_configs, tmp_path)
+    bag = tmp_path / 'nodriver'
+    result = _run_sil('--backend', 'ros', '--vehicle', '--driver-timeout', '2.0',
+                      '--config-dir', str(config), '--out', str(bag), domain=65,
+                      timeout=60.0)
+    assert result.returncode == 1
+    last = result.stderr.strip().splitlines()[-1]
+    assert 'trajectory_publisher exited with status 1' in last
+    assert 'no auv/odometry within 2 s' in last
+    assert not (bag / 'metadata.yaml').exists()
