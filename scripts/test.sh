@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Every check of the project, as CI runs it: ruff, mypy (strict on the ROS-free cores, lenient
-# on the rclpy nodes), pytest over src/ and test/, colcon build of ros2_ws/, and the test
-# suite once more on Ubuntu 24.04's library versions under Python 3.12 (ROS 2 Jazzy's
-# platform). Installs what it needs through scripts/setup.sh.
+# Every check of the project, as CI runs it: ruff, mypy (strict on the ROS-free cores, against
+# rclpy's types on the nodes), pytest over src/ and test/ (the ament linters and the node
+# graph over real rclpy included), colcon build of ros2_ws/, and the test suite once more on
+# Ubuntu 24.04's library versions under Python 3.12 (ROS 2 Jazzy's platform). Installs what
+# it needs through scripts/setup.sh.
 #
 # Usage: scripts/test.sh [pytest arguments]
 set -euo pipefail
@@ -21,7 +22,10 @@ step 'ruff'
 step 'mypy --strict on the cores'
 "$bin/mypy"
 
-step 'mypy on the rclpy nodes (rclpy itself is not installed here: its names are untyped)'
+step "mypy on the rclpy nodes, against rclpy's own types (py.typed in the Jazzy wheel)"
+"$bin/python" -c 'import rclpy' \
+  || { echo 'rclpy does not import in .venv: scripts/setup.sh installs it' >&2; exit 1; }
+# The generated message packages ship no type information; rclpy's does.
 mapfile -t node_files < <(ls src/*/*/*_node.py src/larc_common/larc_common/rclpy_adapters.py)
 "$bin/mypy" --config-file '' --ignore-missing-imports --explicit-package-bases \
   --python-version 3.10 "${node_files[@]}"
@@ -37,7 +41,7 @@ step 'colcon build of ros2_ws'
 # What `ros2 run` and `ros2 launch` need: executables in lib/<package>, shared files.
 for executable in auv_sim_node/auv_sim_node larc_guidance/trajectory_publisher \
     larc_guidance/ffc_los_guidance larc_dynamics_ctrl/larc_controller ilc_learner/learn \
-    larc_bringup/larc_compare; do
+    larc_bringup/larc_compare larc_bringup/larc_recorder; do
   test -x "ros2_ws/install/${executable%%/*}/lib/$executable" \
     || { echo "colcon install lacks lib/$executable" >&2; exit 1; }
 done

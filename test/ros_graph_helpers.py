@@ -37,9 +37,9 @@ from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 import yaml
 
-__all__ = ['CONFIG', 'DISCOVERY_TIMEOUT_S', 'REPLY_TIMEOUT_S', 'DurabilityPolicy', 'NodeProcess',
-           'ParameterType', 'ReliabilityPolicy', 'RosGraph', 'claimed_domain', 'executable',
-           'params_file', 'run_to_exit', 'shipped_parameter']
+__all__ = ['CONFIG', 'DISCOVERY_TIMEOUT_S', 'REPLY_TIMEOUT_S', 'DurabilityPolicy', 'Inbox',
+           'NodeProcess', 'ParameterType', 'ReliabilityPolicy', 'RosGraph', 'claimed_domain',
+           'executable', 'params_file', 'run_to_exit', 'shipped_parameter']
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 """The shipped parameter files."""
@@ -52,6 +52,7 @@ REPLY_TIMEOUT_S = 10.0
 
 _DOMAINS = range(150, 231)
 _STOP_TIMEOUT_S = 10.0
+_SETTLE_S = 0.3
 
 
 def executable(name: str) -> str:
@@ -137,6 +138,16 @@ def run_to_exit(name: str, *param_files: Path, tmp_path: Path, domain: int,
         env = {**os.environ, **_ros_environment(claimed, tmp_path / 'ros_log')}
         return subprocess.run(_command(name, param_files), env=env, capture_output=True,
                               text=True, timeout=timeout, check=False)
+
+
+class Inbox(list[Any]):
+    """The messages a probe subscription received, in order, and the subscription."""
+
+    subscription: Any = None
+
+
+def _topic_name(endpoint: Any) -> str:
+    return str((endpoint.subscription if isinstance(endpoint, Inbox) else endpoint).topic_name)
 
 
 class NodeProcess:
@@ -233,12 +244,30 @@ class RosGraph:
         """Return a publisher of the probe on the contract topic ``spec``, with its QoS."""
         return self.node.create_publisher(msg_type, spec.name, qos_profile(spec.qos))
 
-    def subscribe(self, spec: TopicSpec, msg_type: type) -> list[Any]:
+    def subscribe(self, spec: TopicSpec, msg_type: type) -> Inbox:
         """Subscribe the probe to ``spec`` with its QoS; return the list messages go to."""
-        received: list[Any] = []
-        self.node.create_subscription(msg_type, spec.name, received.append,
-                                      qos_profile(spec.qos))
-        return received
+        inbox = Inbox()
+        inbox.subscription = self.node.create_subscription(msg_type, spec.name, inbox.append,
+                                                           qos_profile(spec.qos))
+        return inbox
+
+    def wait_matched(self, *endpoints: Any, minimum: int = 1) -> None:
+        """
+        Wait until each probe publisher or :class:`Inbox` has ``minimum`` matched peers.
+
+        A count is what the probe's side has matched; the node's side matches in the same
+        discovery round, and a short settling time covers the gap, so that a volatile message
+        sent next is not lost to a peer that is half connected.
+        """
+        def count(endpoint: Any) -> int:
+            if isinstance(endpoint, Inbox):
+                return int(endpoint.subscription.get_publisher_count())
+            return int(endpoint.get_subscription_count())
+
+        self.spin_until(lambda: all(count(e) >= minimum for e in endpoints),
+                        f'{minimum} matched peer(s) on '
+                        + ', '.join(_topic_name(e) for e in endpoints))
+        self.spin_for(_SETTLE_S)
 
     def spin_until(self, condition: Callable[[], bool], what: str,
                    timeout: float = DISCOVERY_TIMEOUT_S) -> None:

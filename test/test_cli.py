@@ -53,8 +53,13 @@ def test_trial_and_campaign(tmp_path: Path, short_configs, capsys) -> None:
     assert trial_main(['--backend', 'embedded', '--controller', 'pid', '--out',
                        str(tmp_path / 'pid'), *config]) == 0
     assert 'wrote' in capsys.readouterr().out
-    assert trial_main(['--backend', 'ros', '--out', str(tmp_path / 'ros'), *config]) == 1
-    assert 'needs a sourced ROS 2' in capsys.readouterr().err
+    assert trial_main(['--backend', 'embedded', '--real-time-factor', '2.0', '--out',
+                       str(tmp_path / 'rt'), *config]) == 1
+    assert '--real-time-factor is for --backend ros' in capsys.readouterr().err
+    assert trial_main(['--backend', 'embedded', '--vehicle', '--out', str(tmp_path / 'v'),
+                       *config]) == 1
+    assert '--vehicle needs --backend ros' in capsys.readouterr().err
+    assert not (tmp_path / 'rt').exists() and not (tmp_path / 'v').exists()
     assert campaign_main(['--iterations', '1', '--out', str(tmp_path / 'campaign'),
                           '--from-bag', str(tmp_path / 'pid'), *config]) == 0
     printed = capsys.readouterr().out

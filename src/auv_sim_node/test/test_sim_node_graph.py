@@ -147,22 +147,24 @@ def test_non_finite_command_is_refused_and_the_last_valid_one_held(tmp_path: Pat
         sim = ros.start('auv_sim_node', SIM_FILE, faster)
         command_pub = ros.publisher(topics.WRENCH_COMMAND, msgs.WrenchStamped)
         odometry = ros.subscribe(topics.ODOMETRY, msgs.Odometry)
-        ros.spin_until(lambda: command_pub.get_subscription_count() >= 1 and odometry,
-                       'the simulator and its odometry')
+        ros.wait_matched(command_pub, odometry)
+        ros.spin_until(lambda: odometry, 'odometry')
 
         def sim_time() -> float:
             return cv.seconds(odometry[-1].header.stamp)
 
-        def command(t: float, value: float) -> None:
-            command_pub.publish(cv.command_msg(msgs, t, WrenchCommand(value, 0.0, 0.0)))
+        def command(value: float) -> bool:
+            command_pub.publish(cv.command_msg(msgs, sim_time(),
+                                               WrenchCommand(value, 0.0, 0.0)))
+            ros.spin_for(0.02)
+            return True
 
-        command(sim_time(), tau1)
         t_nan = sim_time() + 2.0
-        ros.spin_until(lambda: sim_time() >= t_nan, 'two seconds of simulation')
+        ros.spin_until(lambda: command(tau1) and sim_time() >= t_nan,
+                       'two seconds of simulation under thrust')
         first = len(odometry)
         for _ in range(5):
-            command(sim_time(), math.nan)
-            ros.spin_for(0.02)
+            command(math.nan)
         ros.spin_until(lambda: 'refused a non-finite wrench command' in sim.output,
                        'the refusal in the log', graph.REPLY_TIMEOUT_S)
         # Five time constants m11 / (d_u + 2 d_uu u) ~ 0.7 s past the NaNs: at the

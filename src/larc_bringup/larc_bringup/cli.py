@@ -22,7 +22,13 @@ from ilc_learner.cli import learn, LearnError
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
-from larc_bringup.embedded import model_error_overrides, run_trial, TrialResult, TrialSettings
+from larc_bringup.embedded import (
+    load_trial_inputs,
+    model_error_overrides,
+    run_trial,
+    TrialResult,
+    TrialSettings,
+)
 from larc_bringup.graph import GraphError, run_graph
 from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_bringup.stack import ODOMETRY_TIMEOUT_S, StackSettings
@@ -164,6 +170,8 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str,
     if backend == 'embedded':
         return _summary(label, _run(args, label, controller, profile, bag))
     config: Path = args.config_dir
+    # The ROS-free loader checks every file as the nodes will, before anything starts.
+    load_trial_inputs(_settings(args, controller, profile, None))
     if args.force and bag.exists():
         shutil.rmtree(bag)
     controller_values = load_parameters(CONTROLLER_SCHEMA, config / 'larc_dynamics_ctrl.yaml',

@@ -103,7 +103,7 @@ class _Running:
                and status < 0 else f'exited with status {status}')
         if self.escalated:
             how += f' (it ignored {self.escalated})'
-        last = _last_line(self.log)
+        last = _last_line(logs_shown / self.log.name)
         return (f'{self.process.name} {how}' + (f': {last}' if last else '')
                 + f' (log: {logs_shown / self.log.name})')
 

@@ -58,11 +58,9 @@ class _Loop:
         self.wrenches = ros.subscribe(topics.WRENCH_COMMAND, msgs.WrenchStamped)
         self.diagnostics = ros.subscribe(topics.DIAGNOSTICS, msgs.DiagnosticArray)
 
-    def connected(self) -> bool:
-        return (all(p.get_subscription_count() >= 1 for p in (
-            self.clock, self.odometry, self.velocity, self.acceleration))
-            and self.ros.node.count_publishers(topics.absolute_name(topics.WRENCH_COMMAND)) >= 1
-            and self.ros.node.count_publishers(topics.DIAGNOSTICS.name) >= 1)
+    def connect(self) -> None:
+        self.ros.wait_matched(self.clock, self.odometry, self.velocity, self.acceleration,
+                              self.wrenches, self.diagnostics)
 
     def tick(self, ns: int) -> None:
         self.clock.publish(msgs.Clock(clock=_time(ns)))
@@ -117,17 +115,22 @@ def test_watchdog_zeroes_the_wrench_on_stale_odometry_and_control_resumes(
     with graph.RosGraph(tmp_path, domain=210) as ros:
         ros.start('larc_controller', CONTROLLER_FILE, sim_time)
         loop = _Loop(ros)
-        ros.spin_until(loop.connected, 'the controller to match every topic')
+        loop.connect()
 
-        # The first clock value wakes the watchdog: no odometry yet, so a zero command, WARN.
-        start_ns = 10 * NS
-        loop.tick(start_ns - STEP_NS)
-        ros.spin_until(lambda: loop.wrenches and loop.diagnostics,
-                       'the command and status before any odometry', graph.REPLY_TIMEOUT_S)
-        (waiting,) = loop.wrenches
+        # The clock alone wakes the watchdog: no odometry yet, so a zero command, WARN.
+        ticks = iter(range(10 * NS, 20 * NS, STEP_NS))
+
+        def tick() -> bool:
+            loop.tick(next(ticks))
+            ros.spin_for(0.01)
+            return bool(loop.wrenches and loop.diagnostics)
+
+        ros.spin_until(tick, 'the command and status before any odometry',
+                       graph.REPLY_TIMEOUT_S)
+        waiting = loop.wrenches[0]
         assert _is_zero(waiting)
-        assert cv.nanoseconds(waiting.header.stamp) == start_ns - STEP_NS
-        assert _level(loop.diagnostics[-1]) == msgs.DiagnosticStatus.WARN
+        assert _level(loop.diagnostics[0]) == msgs.DiagnosticStatus.WARN
+        start_ns = next(ticks)
         steps = [start_ns + k * STEP_NS for k in range(100)]  # 1 s of sim time
         for ns in steps:
             command = loop.step(ns)
@@ -151,10 +154,12 @@ def test_watchdog_zeroes_the_wrench_on_stale_odometry_and_control_resumes(
                        'odometry, and an ERROR diagnostic', graph.REPLY_TIMEOUT_S)
         watchdog = loop.wrenches[wrenches_before:]
         assert all(_is_zero(w) for w in watchdog)
-        assert last_ns + stale_ns < cv.nanoseconds(watchdog[0].header.stamp) <= (
+        # Not before the odometry is stale_timeout old (exactly that old counts as stale
+        # where the float seconds of the stamps round up), and by the bound.
+        assert last_ns + stale_ns <= cv.nanoseconds(watchdog[0].header.stamp) <= (
             last_ns + bound_ns)
         (report,) = [d for d in loop.diagnostics[diagnostics_before:] if _level(d) == error]
-        assert float(_value(report, 'odometry_age_s')) > stale
+        assert float(_value(report, 'odometry_age_s')) >= stale
 
         # Odometry and setpoints are back: control resumes by itself, and says so.
         wrenches_before, diagnostics_before = len(loop.wrenches), len(loop.diagnostics)
