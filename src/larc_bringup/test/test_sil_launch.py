@@ -1,8 +1,8 @@
 """
 launch_testing check of the whole SIL stack on a ROS 2 Jazzy machine.
 
-Runs the stack on a 60 s route at five times real time and checks that the launch ends by
-itself when the route is complete, with a bag the learner can read. Run with
+Runs the stack on a 60 s route in lockstep and checks that the launch ends by itself when
+the route is complete, with a bag the learner can read. Run with
 ``launch_test src/larc_bringup/test/test_sil_launch.py`` or ``colcon test`` where ROS 2 is
 sourced; elsewhere it is skipped with the reason below.
 """
@@ -36,7 +36,7 @@ WORK = Path(tempfile.mkdtemp(prefix='larc_sil_launch_'))
 BAG = WORK / 'bag'
 
 
-def _short_configs() -> dict[str, str]:
+def _short_config_dir() -> str:
     share = Path(get_package_share_directory('larc_bringup')) / 'config'
     guidance = (share / 'larc_guidance.yaml').read_text()
     for old, new in (('spiral_duration: 150.0', 'spiral_duration: 20.0'),
@@ -45,9 +45,9 @@ def _short_configs() -> dict[str, str]:
                      ('depth_span: 19.55', 'depth_span: 1.74')):
         guidance = guidance.replace(old, new)
     (WORK / 'larc_guidance.yaml').write_text(guidance)
-    return {'guidance_params': str(WORK / 'larc_guidance.yaml'),
-            'sim_params': str(share / 'auv_sim.yaml'),
-            'controller_params': str(share / 'larc_dynamics_ctrl.yaml')}
+    for name in ('auv_sim.yaml', 'larc_dynamics_ctrl.yaml'):
+        (WORK / name).write_text((share / name).read_text())
+    return str(WORK)
 
 
 @pytest.mark.launch_test
@@ -55,8 +55,7 @@ def generate_test_description():
     """Include the SIL launch file on the short route."""
     path = os.path.join(get_package_share_directory('larc_bringup'), 'launch',
                         'larc_sil.launch.py')
-    arguments = {**_short_configs(), 'out': str(BAG), 'real_time_factor': '5.0',
-                 'controller': 'arc'}
+    arguments = {'config_dir': _short_config_dir(), 'out': str(BAG), 'controller': 'arc'}
     stack = launch.actions.IncludeLaunchDescription(PythonLaunchDescriptionSource(path),
                                                     launch_arguments=arguments.items())
     return launch.LaunchDescription([stack, launch_testing.actions.ReadyToTest()])
@@ -87,7 +86,7 @@ class TestAfterShutdown(unittest.TestCase):
 
     def test_bag_is_a_complete_trial_the_learner_accepts(self):
         trial = read_trial(BAG)
-        self.assertLess(trial.t[0], 0.05)  # the simulator held t = 0 until all were up
+        self.assertEqual(trial.t[0], 0.0)  # the simulator held t = 0 until all were up
         self.assertGreater(trial.t[-1], 59.9)
         self.assertLess(abs(trial.path_error).max(), 2.0)
         learn(BAG, WORK / 'k1.profile.csv', previous_path=None,
