@@ -14,7 +14,7 @@ The test modules load this file by path (their ``test`` directories are not pack
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, ExitStack
 import fcntl
 import os
 from pathlib import Path
@@ -165,13 +165,8 @@ class NodeProcess:
                                         stdout=self._files[0], stderr=self._files[1])
 
     @property
-    def stderr(self) -> str:
-        """What the node wrote to stderr so far (rcutils logs there by default)."""
-        return self._stderr_path.read_text()
-
-    @property
     def output(self) -> str:
-        """Stdout and stderr so far."""
+        """Stdout and stderr so far (rcutils logs to stderr by default)."""
         return self._stdout_path.read_text() + self._stderr_path.read_text()
 
     def stop(self) -> int:
@@ -200,39 +195,32 @@ class RosGraph:
         self.tmp_path = tmp_path
         self._preferred_domain = domain
         self._processes: list[NodeProcess] = []
-        self._exit: list[Callable[[], None]] = []
+        self._stack = ExitStack()
 
     def __enter__(self) -> RosGraph:
-        try:
-            claim = claimed_domain(self._preferred_domain)
-            self.domain = claim.__enter__()
-            self._exit.append(lambda: claim.__exit__(None, None, None))
-            environment = _environment(_ros_environment(self.domain,
-                                                        self.tmp_path / 'ros_log'))
-            environment.__enter__()
-            self._exit.append(lambda: environment.__exit__(None, None, None))
+        with ExitStack() as stack:
+            self.domain = stack.enter_context(claimed_domain(self._preferred_domain))
+            stack.enter_context(_environment(_ros_environment(self.domain,
+                                                              self.tmp_path / 'ros_log')))
             self.context = rclpy.Context()
             rclpy.init(context=self.context, domain_id=self.domain,
                        signal_handler_options=SignalHandlerOptions.NO)
-            self._exit.append(lambda: rclpy.try_shutdown(context=self.context))
+            stack.callback(rclpy.try_shutdown, context=self.context)
             self.node = rclpy.create_node('graph_test_probe', context=self.context)
-            self._exit.append(self.node.destroy_node)
+            stack.callback(self.node.destroy_node)
             self.executor = SingleThreadedExecutor(context=self.context)
             self.executor.add_node(self.node)
-            self._exit.append(lambda: self.executor.shutdown(timeout_sec=0.0))
-        except BaseException:
-            self._unwind()
-            raise
+            stack.callback(self.executor.shutdown, timeout_sec=0.0)
+            stack.callback(self._stop_processes)
+            self._stack = stack.pop_all()
         return self
 
     def __exit__(self, *exc_info: object) -> None:
+        self._stack.close()
+
+    def _stop_processes(self) -> None:
         for process in self._processes:
             process.stop()
-        self._unwind()
-
-    def _unwind(self) -> None:
-        while self._exit:
-            self._exit.pop()()
 
     def start(self, name: str, *param_files: Path) -> NodeProcess:
         """Start node ``name`` with ``param_files``, in this graph's domain."""

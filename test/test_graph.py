@@ -5,6 +5,7 @@ Needs rclpy (scripts/setup.sh installs the Jazzy wheels); skipped with the reaso
 Each test runs in a DDS domain of its own so that nothing else on the machine joins in.
 """
 
+import json
 import os
 from pathlib import Path
 import subprocess
@@ -15,6 +16,7 @@ from ilc_learner.cli import learn
 from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
+from larc_bringup.cli import compare_main
 from larc_bringup.embedded import run_trial, TrialSettings
 import pytest
 
@@ -179,3 +181,20 @@ def test_vehicle_trial_without_a_driver_says_so(short_configs, tmp_path):
     last = result.stderr.strip().splitlines()[-1]
     assert 'trajectory_publisher exited with status 1' in last
     assert 'no auv/odometry within 2 s' in last
+
+
+def test_compare_in_the_graph_flies_the_model_error_as_embedded(short_configs, tmp_path,
+                                                                 monkeypatch):
+    """RC, which the 30 % model error hurts most, gives the embedded runner's Table 3 row."""
+    monkeypatch.setenv('ROS_DOMAIN_ID', '67')
+    totals = {}
+    for backend in ('ros', 'embedded'):
+        out = tmp_path / backend
+        assert compare_main(['--backend', backend, '--controllers', 'rc', '--out', str(out),
+                             '--config-dir', str(short_configs['dir']), '--window', '5', '60',
+                             '--quiet']) == 0
+        document = json.loads((out / 'table3.json').read_text())
+        totals[backend] = document['controllers']['RC']
+    for kind in ('mae', 'mse'):
+        assert totals['ros'][kind]['total'] == pytest.approx(totals['embedded'][kind]['total'],
+                                                             rel=0.02)

@@ -107,8 +107,6 @@ def test_interface_types_frames_qos_and_parameter_descriptions(tmp_path: Path) -
         for spec in SCHEMA:
             descriptor = descriptors[spec.name]
             assert descriptor.description == spec.description != '', spec.name
-        for name in ('dt', 'lockstep', 'vehicle.m11'):
-            assert descriptors[name].description
         (dt_range,) = descriptors['dt'].floating_point_range
         assert 0.0 < dt_range.from_value <= dt <= dt_range.to_value
         assert dt_range.step == 0.0  # no grid: any step within the range
@@ -167,8 +165,9 @@ def test_non_finite_command_is_refused_and_the_last_valid_one_held(tmp_path: Pat
             command(math.nan)
         ros.spin_until(lambda: 'refused a non-finite wrench command' in sim.output,
                        'the refusal in the log', graph.REPLY_TIMEOUT_S)
-        # Five time constants m11 / (d_u + 2 d_uu u) ~ 0.7 s past the NaNs: at the
-        # terminal speed of the held thrust, not drifting to rest nor to NaN.
+        # Five seconds, many time constants m11 / (d_u + 2 d_uu u) = 0.6 s, past the NaNs:
+        # at the terminal speed of the held thrust, neither coasting to rest (0.23 m/s by
+        # then under drag alone) nor NaN.
         ros.spin_until(lambda: sim_time() >= t_nan + 5.0, 'five seconds more')
         for message in odometry:
             state = cv.state_from_odometry(message)

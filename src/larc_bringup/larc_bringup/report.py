@@ -168,7 +168,9 @@ def write_figures(trials: dict[str, Trial], bags: dict[str, Path], out_dir: Path
     axes_list[-1].set_xlabel('t [s]')
     save(fig, 'fig6_attitude_errors.png')
 
-    shown = [n for n in ('LARC', 'ARC') if n in bags]
+    # The seed's Figure 7 shows LARC and ARC; a comparison without either shows what it flew.
+    shown = ([n for n in ('LARC', 'ARC') if n in bags]
+             or [n for n in CONTROLLERS if n in bags])
     fig, axes_grid = plt.subplots(3, len(shown), figsize=(6 * len(shown), 8), sharex=True,
                                   squeeze=False)
     for column, n in enumerate(shown):
@@ -176,7 +178,7 @@ def write_figures(trials: dict[str, Trial], bags: dict[str, Path], out_dir: Path
         for k, label in enumerate(('tau1 [N]', 'tau2 [N m]', 'tau3 [N m]')):
             axes_grid[k, column].plot(t, tau[:, k], color=COLORS[n], lw=0.6)
             axes_grid[k, column].set_ylabel(label)
-        axes_grid[0, column].set_title(f'Fig. 7 ({"ab"[column]}): control inputs, {n}')
+        axes_grid[0, column].set_title(f'Fig. 7 ({"abcd"[column]}): control inputs, {n}')
         axes_grid[-1, column].set_xlabel('t [s]')
     save(fig, 'fig7_control_inputs.png')
     return written

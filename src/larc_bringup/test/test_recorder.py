@@ -39,7 +39,7 @@ from rosbags.rosbag2 import Reader
 
 REASON = 'the recorder node needs rclpy from the ROS 2 Jazzy wheels (scripts/setup.sh)'
 RECORDER = Path(sys.executable).with_name('larc_recorder')
-TIMEOUT_S = 20.0  # generous: a loaded 2-core machine starts a DDS participant slowly
+TIMEOUT_S = 45.0  # generous: discovery on a loaded 2-core machine can take 10 s and more
 PUBLISH_PERIOD_S = 0.01  # the recorder's readers keep 10 messages: it may stall 100 ms
 
 
