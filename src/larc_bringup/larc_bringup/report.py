@@ -169,8 +169,8 @@ def write_figures(trials: dict[str, Trial], bags: dict[str, Path], out_dir: Path
     save(fig, 'fig6_attitude_errors.png')
 
     # The seed's Figure 7 shows LARC and ARC; a comparison without either shows what it flew.
-    shown = ([n for n in ('LARC', 'ARC') if n in bags]
-             or [n for n in CONTROLLERS if n in bags])
+    shown: list[str] = ([n for n in ('LARC', 'ARC') if n in bags]
+                        or [n for n in CONTROLLERS if n in bags])
     fig, axes_grid = plt.subplots(3, len(shown), figsize=(6 * len(shown), 8), sharex=True,
                                   squeeze=False)
     for column, n in enumerate(shown):
