@@ -185,8 +185,10 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str,
         lambda line: print(line, file=sys.stderr, flush=True))
     result = run_graph(settings, say=say)
     reached = check_trial_complete(result.bag, config / 'larc_guidance.yaml')
+    cpu = ', '.join(f'{name} {seconds:.1f}' for name, seconds in result.cpu_s.items())
     return (f'{label}: the node graph flew {reached:.1f} s in {result.wall_s:.1f} s wall '
-            f'({reached / result.wall_s:.1f}x real time); logs in {result.logs}')
+            f'({reached / result.wall_s:.1f}x real time; CPU s: {cpu}); logs in '
+            f'{result.logs}')
 
 
 def trial_main(argv: list[str] | None = None) -> int:

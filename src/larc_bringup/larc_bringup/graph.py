@@ -46,11 +46,35 @@ class GraphError(RuntimeError):
 
 @dataclass(frozen=True)
 class GraphResult:
-    """What a graph trial produced: the bag, the logs and the wall time [s]."""
+    """
+    What a graph trial produced.
+
+    Attributes
+    ----------
+    bag, logs
+        The bag directory and the directory of the processes' logs.
+    wall_s
+        Wall-clock time from the first start to the last stop [s].
+    cpu_s
+        CPU time (user + system) of each process up to the route's end, by node name [s];
+        where the time of a lockstep trial goes. Empty where ``/proc`` is not there.
+
+    """
 
     bag: Path
     logs: Path
     wall_s: float
+    cpu_s: dict[str, float]
+
+
+def cpu_seconds(pid: int) -> float | None:
+    """Return the user + system CPU time of process ``pid`` from ``/proc`` [s], or None."""
+    try:
+        fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    except (OSError, IndexError):
+        return None
+    # utime and stime are fields 14 and 15 of stat(5), 12 and 13 after the command name.
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def find_executable(process: NodeProcess) -> Path:
@@ -174,6 +198,7 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
     env = {**os.environ, 'PYTHONUNBUFFERED': '1', 'RCUTILS_COLORIZED_OUTPUT': '0'}
     running: list[_Running] = []
     failures: list[_Running] = []
+    cpu: dict[str, float] = {}
     start = time.monotonic()
     complete = False
     interrupted = False
@@ -195,6 +220,10 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
         while not complete and not failures:
             time.sleep(_POLL_S)
             for item in running:
+                # Read while the process lives: /proc forgets it once it is reaped.
+                seconds = cpu_seconds(item.popen.pid)
+                if seconds is not None:
+                    cpu[item.process.name] = seconds
                 status = item.popen.poll()
                 if status is None:
                     continue
@@ -236,4 +265,4 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
             item.describe(shown) for item in failures))
     if not (out / 'metadata.yaml').is_file():
         raise GraphError(f'the recorder wrote no bag at {out}; see {shown}')
-    return GraphResult(bag=out, logs=shown, wall_s=wall)
+    return GraphResult(bag=out, logs=shown, wall_s=wall, cpu_s=cpu)
