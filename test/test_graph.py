@@ -150,7 +150,7 @@ def test_vehicle_trial_with_the_simulator_as_stand_in_driver(short_configs, tmp_
     driver = subprocess.Popen(
         [str(Path(sys.executable).with_name('auv_sim_node')), '--ros-args', '--params-file',
          str(config / 'auv_sim.yaml'), '--params-file', str(driver_params)],
-        env=_env(64), stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        env=_env(64), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         time.sleep(1.0)
         bag = tmp_path / 'vehicle'

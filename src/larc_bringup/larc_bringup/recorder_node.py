@@ -9,11 +9,12 @@ simulation time under ``use_sim_time:=true`` (as ``ros2 bag record --use-sim-tim
 the first ``/clock``). Topics whose message package is missing (the TF topics without
 ``tf2_msgs``) are skipped, with a warning at start.
 
-SIGINT and SIGTERM stop it cleanly: rclpy 7.1 (Jazzy) installs handlers for both that shut the
-context down, so the executor ends with ``ExternalShutdownException`` between two callbacks,
-never inside a write; the bag is then closed and moved into place, and the process exits 0
-after a summary line. On an error the bag is discarded: a bag path holds a complete bag or
-nothing.
+SIGINT and SIGTERM stop it cleanly. rclpy 7.1 (Jazzy) would install handlers for both that
+shut the context down at once; the recorder installs its own instead, which only ask the
+loop to stop, so a signal never lands inside a write and the messages still in flight are
+taken (``DRAIN_IDLE_S``) before the bag is closed and moved into place; the process then
+exits 0 after a summary line. On an error the bag is discarded: a bag path holds a complete
+bag or nothing.
 """
 
 from __future__ import annotations
@@ -55,8 +56,10 @@ subscribes to them this long after the others [s, steady clock], so that by the 
 sees the recorder every writer has matched its other readers too (discovery between
 running participants takes milliseconds) and the bag holds trial time 0 of every topic."""
 DRAIN_IDLE_S = 0.3
-"""On a stop, keep taking messages until none came for this long [s], so the bag ends
-where the trial did rather than where the recorder had got to."""
+"""On a stop, keep taking the messages DDS received before it until none was written for
+this long [s], so the bag ends where the trial did rather than where the recorder had got to.
+Messages received after the stop are left out, so a publisher that goes on (a vehicle's
+driver) does not hold the drain open."""
 DRAIN_LIMIT_S = 30.0
 """The longest such drain [s]."""
 CONNECTION_CHECK_PERIOD_S = 0.5
@@ -88,13 +91,6 @@ class RecorderNode(Node):
                                                  clock=steady)
             self._connection_timer = self.create_timer(
                 CONNECTION_CHECK_PERIOD_S, self._on_connection_check, clock=steady)
-        except Exception:
-            if self.context.ok():
-                self.recording.abort()
-                raise
-            # SIGINT or SIGTERM during start-up shut the context down: the executor stops at
-            # once and the bag is closed, complete with the connections set up.
-            return
         except BaseException:
             self.recording.abort()
             raise
@@ -117,8 +113,13 @@ class RecorderNode(Node):
         for spec in self._gated:
             self._subscribe(spec)
 
-    def _on_message(self, spec: TopicSpec, data: bytes) -> None:
-        self.recording.write(spec, bytes(data), self.get_clock().now().nanoseconds)
+    def _on_message(self, spec: TopicSpec, data: bytes, info: Any) -> None:
+        # One message per executor callback: rclpy's public API has no batched take. The
+        # executor's wait set costs about 0.5 ms a message, which caps the recorder near
+        # 1.5 kHz of messages on this machine; a lockstep trial offers about 1.4 kHz at 1.3x
+        # real time, and RECORD_DEPTH absorbs a lag of 10 s.
+        if _received_before_stop(info):
+            self.recording.write(spec, bytes(data), self.get_clock().now().nanoseconds)
 
     def _on_connection_check(self) -> None:
         line = self._watch.update({name: subscription.get_publisher_count()
@@ -128,12 +129,18 @@ class RecorderNode(Node):
             self.destroy_timer(self._connection_timer)
 
 
-_STOP: list[int] = []
+_STOP_NS: list[int] = []
+"""System time of each stop signal [ns]; the first one ends the recording."""
 
 
 def _request_stop(signum: int, frame: Any) -> None:
     """Ask the recording loop to drain and close the bag (SIGINT, SIGTERM)."""
-    _STOP.append(signum)
+    _STOP_NS.append(time.time_ns())
+
+
+def _received_before_stop(info: Any) -> bool:
+    """Whether DDS received a message before the stop (rmw stamps it on the system clock)."""
+    return not _STOP_NS or info['received_timestamp'] <= _STOP_NS[0]
 
 
 def _import_message(classes: dict[str, Any], msgtype: str) -> bool:
@@ -163,10 +170,6 @@ def main(args: list[str] | None = None) -> None:
             node = RecorderNode()
         except (ParameterError, OutputExistsError) as exc:
             failure = str(exc)
-        except Exception:
-            if rclpy.ok():
-                raise
-            failure = 'stopped during start-up, before the bag was opened: nothing written'
         if executor is not None and node is not None:
             summary = _record(executor, node)
     except OSError as exc:  # a full disk, a vanished directory: the bag is discarded
@@ -184,19 +187,20 @@ def main(args: list[str] | None = None) -> None:
 
 
 def _record(executor: SingleThreadedExecutor, node: RecorderNode) -> str:
-    """Spin ``node`` until shutdown, then close its bag; abort the bag on any error."""
+    """Spin ``node`` until a stop signal and the drain, close its bag; abort it on an error."""
     try:
         try:
-            # The executor was made while the context was valid, so a stop during start-up
-            # ends it here (returning or raising) instead of failing to build one.
             executor.add_node(node)
-            while rclpy.ok() and not _STOP:
+            while rclpy.ok() and not _STOP_NS:
                 executor.spin_once(timeout_sec=0.1)
-            deadline = time.monotonic() + DRAIN_LIMIT_S
+            # A timer callback also ends a spin_once: idle means no message for DRAIN_IDLE_S.
+            total, idle_since = node.recording.total, time.monotonic()
+            deadline = idle_since + DRAIN_LIMIT_S
             while rclpy.ok() and time.monotonic() < deadline:
-                before = node.recording.total
                 executor.spin_once(timeout_sec=DRAIN_IDLE_S)
-                if node.recording.total == before:
+                if node.recording.total != total:
+                    total, idle_since = node.recording.total, time.monotonic()
+                elif time.monotonic() - idle_since >= DRAIN_IDLE_S:
                     break
         except (KeyboardInterrupt, ExternalShutdownException):
             pass

@@ -267,7 +267,8 @@ def test_recorder_writes_every_message_into_a_jazzy_mcap_bag(
             time.sleep(PUBLISH_PERIOD_S / 2)
         for publisher in pair:
             assert publisher.wait_for_all_acked()
-        time.sleep(0.2)  # acknowledged is in the reader's history, not yet taken and written
+        # Acknowledged is in the reader's history, not yet written: the recorder takes what
+        # is in flight before it closes the bag (its drain).
         stdout, stderr = recorder.stop(signal.SIGINT)
         end_ns = time.time_ns()
     recordable = _recordable()
@@ -328,13 +329,12 @@ def test_sigterm_closes_the_bag_with_sim_time_stamps(ros: tuple[Any, int],
         for _ in range(5):
             clock.publish(cv.clock_msg(types, 42.5))
             time.sleep(0.05)
-        time.sleep(0.2)
+        time.sleep(0.2)  # for the time source to take the last one before the odometry
         for i in range(10):
             odometry.publish(cv.odometry_msg(types, VehicleState(
                 t=42.5, eta=(float(i), 0.0, 5.0, 0.0, 0.0), nu=(0.0,) * 5)))
             time.sleep(PUBLISH_PERIOD_S)
         assert odometry.wait_for_all_acked()
-        time.sleep(0.2)
         stdout, _ = recorder.stop(signal.SIGTERM)
     assert stdout.startswith(f'larc_recorder: 15 messages in {bag}: /clock 5, '
                              '/auv/odometry 10; none on')
@@ -344,6 +344,41 @@ def test_sigterm_closes_the_bag_with_sim_time_stamps(ros: tuple[Any, int],
         assert reader.ros_distro == 'jazzy'
         stamps = [t for c, t, _ in reader.messages() if c.topic == '/auv/odometry']
     assert stamps == [42_500_000_000] * 10  # sim time, which stands at the last /clock
+
+
+def test_a_publisher_that_goes_on_does_not_hold_the_stop_open(ros: tuple[Any, int],
+                                                              tmp_path: Path) -> None:
+    from larc_bringup.recorder_node import DRAIN_LIMIT_S
+    from larc_common import conversions as cv
+
+    node, domain = ros
+    types = cv.message_types_from_rclpy()
+    msg = cv.odometry_msg(types, VehicleState(t=1.0, eta=(0.0,) * 5, nu=(0.0,) * 5))
+    bag = tmp_path / 'bag'
+    with _recorder(domain, f'output:={bag}') as recorder:
+        odometry = _publish_everything(node, recorder)[topics.ODOMETRY.name]
+        sent = 0
+        for _ in range(100):  # a vehicle's driver at 200 Hz
+            odometry.publish(msg)
+            sent += 1
+            time.sleep(0.005)
+        recorder.process.send_signal(signal.SIGINT)
+        before_stop = sent
+        deadline = time.monotonic() + DRAIN_LIMIT_S / 2
+        while recorder.process.poll() is None:  # the driver does not stop with the trial
+            assert time.monotonic() < deadline, 'the drain waited for the publisher to stop'
+            odometry.publish(msg)
+            sent += 1
+            time.sleep(0.005)
+        status, stdout, _ = recorder.wait()
+    assert status == 0
+    assert sent > before_stop + 20  # it went on while the recorder drained and closed
+    with Reader(bag) as reader:
+        recorded = sum(1 for c, _, _ in reader.messages() if c.topic == '/auv/odometry')
+    # What DDS had received when the signal's handler ran, give or take the messages on the
+    # way (100 ms of them either side), not what came in during the drain.
+    assert before_stop - 20 <= recorded <= before_stop + 20
+    assert f'{recorded} messages in {bag}' in stdout
 
 
 @pytest.mark.parametrize(('output', 'message'), [
