@@ -18,6 +18,7 @@ from ilc_learner.trial import read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.cli import compare_main
 from larc_bringup.embedded import run_trial, TrialSettings
+import numpy as np
 import pytest
 
 pytest.importorskip('rclpy', reason='the node graph needs rclpy: run scripts/setup.sh')
@@ -62,8 +63,12 @@ def test_graph_trial_flies_the_embedded_runners_loop(short_configs, tmp_path):
         controller_type='arc', profile=None, bag=tmp_path / 'embedded',
         sim_config=short_configs['sim'], guidance_config=short_configs['guidance'],
         controller_config=short_configs['controller']))
+    embedded_trial = read_trial(embedded.bag)
+    # Lockstep flies the embedded runner's loop: the same odometry at the same stamps.
+    assert np.array_equal(trial.t, embedded_trial.t)
+    assert np.abs(np.asarray(trial.position) - embedded_trial.position).max() < 1e-9
     graph_totals = trial_metrics(trial, WINDOW)
-    embedded_totals = trial_metrics(read_trial(embedded.bag), WINDOW)
+    embedded_totals = trial_metrics(embedded_trial, WINDOW)
     for kind in ('mae', 'mse'):
         assert graph_totals[kind]['total'] == pytest.approx(embedded_totals[kind]['total'],
                                                             rel=0.10)

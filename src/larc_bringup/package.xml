@@ -18,9 +18,8 @@
   <exec_depend>larc_guidance</exec_depend>
   <exec_depend>larc_dynamics_ctrl</exec_depend>
   <exec_depend>ilc_learner</exec_depend>
+  <!-- static_transform_publisher of a vehicle trial (left out, visibly, where absent). -->
   <exec_depend>tf2_ros</exec_depend>
-  <exec_depend>ros2bag</exec_depend>
-  <exec_depend>rosbag2_storage_mcap</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- larc_recorder: rclpy and the message packages of the trial topics it subscribes to. -->
   <exec_depend>rclpy</exec_depend>
