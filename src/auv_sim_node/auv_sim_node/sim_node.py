@@ -70,8 +70,9 @@ class AuvSimNode(Node):
         if config.publish_tf:
             missing = cv.missing_message_packages(self._types)
             if missing:
+                names = ', '.join(missing)
                 self.get_logger().warning(
-                    f'TF is off: {", ".join(missing)} is not installed (the ROS 2 Jazzy '
+                    f'TF is off: {names} is not installed (the ROS 2 Jazzy '
                     'wheels from the Python package registry lack it); auv/odometry carries '
                     'the same pose. Install ros-jazzy-tf2-msgs for TF')
             else:

@@ -64,9 +64,10 @@ class StartGate:
 
         """
         if missing and timeout > 0.0 and waited > timeout:
+            seen = ', '.join(missing)
             raise LockstepTimeoutError(
-                f'the stack did not connect within {timeout:g} s: matched '
-                f'{", ".join(missing)}; a node did not start or runs in another ROS domain')
+                f'the stack did not connect within {timeout:g} s: matched {seen}; a node did '
+                'not start or runs in another ROS domain')
 
 
 class Lockstep:

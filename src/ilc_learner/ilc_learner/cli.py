@@ -159,8 +159,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     print(f'learned iteration {profile.metadata.iteration} from {args.bag} in '
           f'{time.perf_counter() - start:.2f} s: path MAE along/cross/normal '
-          f'{metrics["path_mae_along"]:.4f}/{metrics["path_mae_cross"]:.4f}/'
-          f'{metrics["path_mae_normal"]:.4f} m')
+          + '/'.join(f'{metrics[key]:.4f}' for key in ('path_mae_along', 'path_mae_cross',
+                                                       'path_mae_normal')) + ' m')
     print(f'wrote {args.out}')
     return 0
 

@@ -86,10 +86,10 @@ def _find_topic(reader: Reader, spec: topics.TopicSpec, path: Path, *,
         if not required:
             return None
         found = ', '.join(sorted({f'{c.topic} ({c.msgtype})' for c in reader.connections}))
-        raise BagError(f'{path} has no {suffix} topic; it holds: {found or "no topics"}')
+        raise BagError(f'{path} has no {suffix} topic; it holds: ' + (found or 'no topics'))
     if {c.topic for c in matches} != {matches[0].topic}:
-        names = sorted({c.topic for c in matches})
-        raise BagError(f'{path} has several {suffix} topics ({", ".join(names)}); record one '
+        names = ', '.join(sorted({c.topic for c in matches}))
+        raise BagError(f'{path} has several {suffix} topics ({names}); record one '
                        'vehicle per bag')
     if matches[0].msgtype != spec.msgtype:
         raise BagError(f'{path}: {matches[0].topic} is {matches[0].msgtype}, expected '

@@ -96,7 +96,7 @@ def _summary(label: str, result: TrialResult) -> str:
     return (f'{label}: {result.simulated_s:.0f} s simulated in {result.wall_s:.2f} s '
             f'({result.real_time_factor:.0f}x real time, recording {result.record_s:.2f} s, '
             f'{result.messages} messages), saturated steps tau1/tau2/tau3 = '
-            f'{"/".join(str(n) for n in result.saturated_steps)}')
+            + '/'.join(str(n) for n in result.saturated_steps))
 
 
 def _run(args: argparse.Namespace, label: str, controller: str, profile: Path | None,
@@ -263,8 +263,8 @@ def campaign_main(argv: list[str] | None = None) -> int:
                 print(_fly(args, backend, f'trial k = {k}', 'arc', profile, bag))
             metrics = trial_metrics(read_trial(bag), tuple(args.window))
             rows.append((k, metrics['mae']['total'], metrics['mse']['total']))
-            print(f'iteration {k}: total MAE {metrics["mae"]["total"]:.4f}, total MSE '
-                  f'{metrics["mse"]["total"]:.4f}', flush=True)
+            mae, mse = metrics['mae']['total'], metrics['mse']['total']
+            print(f'iteration {k}: total MAE {mae:.4f}, total MSE {mse:.4f}', flush=True)
             if k == args.iterations:
                 break
             next_profile = out / 'profiles' / f'k{k + 1}.profile.csv'
@@ -358,8 +358,8 @@ def _print_table(document: dict[str, Any]) -> None:
     controllers = document['controllers']
     print('\n          ' + ''.join(f'{n:>10}' for n in controllers))
     for kind in ('mae', 'mse'):
-        print(f'total {kind.upper()} ' + ''.join(
-            f'{controllers[n][kind]["total"]:10.4f}' for n in controllers))
+        totals = [controllers[n][kind]['total'] for n in controllers]
+        print(f'total {kind.upper()} ' + ''.join(f'{total:10.4f}' for total in totals))
     if 'LARC' in controllers and 'ARC' in controllers:
         for kind in ('mae', 'mse'):
             cut = reduction(controllers['LARC'][kind]['total'],

@@ -181,13 +181,14 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
     for name in CONFIG_FILES:
         if not (settings.config_dir / name).is_file():
             raise GraphError(f'{settings.config_dir / name} is not a file: --config-dir '
-                             f'needs {", ".join(CONFIG_FILES)}')
+                             'needs ' + ', '.join(CONFIG_FILES))
     plan = []
     for process in plan_stack(settings):
         absent = [m for m in process.requires if importlib.util.find_spec(m) is None]
         if absent:
-            say(f'graph: not starting {process.name}: {", ".join(absent)} is not installed '
-                '(the Jazzy wheels from the Python package registry lack it)')
+            names = ', '.join(absent)
+            say(f'graph: not starting {process.name}: {names} is not installed (the Jazzy '
+                'wheels from the Python package registry lack it)')
             continue
         plan.append((process, find_executable(process)))
 
@@ -196,6 +197,7 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
     logs = staging / 'logs'
     logs.mkdir(parents=True)
     env = {**os.environ, 'PYTHONUNBUFFERED': '1', 'RCUTILS_COLORIZED_OUTPUT': '0'}
+    shown = out / 'logs'  # where the logs are once the trial is over
     running: list[_Running] = []
     failures: list[_Running] = []
     cpu: dict[str, float] = {}
@@ -216,7 +218,7 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
             running.append(_Running(process, subprocess.Popen(
                 argv, stdout=log_file, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                 env=env, start_new_session=True), log, log_file))
-        say(f'graph: {len(running)} processes started; logs in {out / "logs"}')
+        say(f'graph: {len(running)} processes started; logs in {shown}')
         while not complete and not failures:
             time.sleep(_POLL_S)
             for item in running:
@@ -233,7 +235,7 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
                     failures.append(item)
             if timeout is not None and time.monotonic() - start > timeout and not complete:
                 raise GraphError(f'the route did not complete within {timeout:g} s of wall '
-                                 f'clock; logs in {out / "logs"}')
+                                 f'clock; logs in {shown}')
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -257,7 +259,6 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
         else:
             staging.rename(out)
     wall = time.monotonic() - start
-    shown = out / 'logs'
     if interrupted:
         raise GraphError(f'interrupted; the stack is stopped, logs in {shown}')
     if failures:

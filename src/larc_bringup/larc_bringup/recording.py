@@ -82,7 +82,7 @@ class RecorderConfig:
                                  'e.g. --ros-args -p output:=bags/trial_000')
         if storage not in STORAGES:
             raise ParameterError(f'parameter storage {storage!r} is not one of '
-                                 f'{", ".join(sorted(STORAGES))}')
+                                 + ', '.join(sorted(STORAGES)))
         last = values['subscribe_last']
         assert isinstance(last, tuple)
         return cls(output=Path(output), storage=str(storage), namespace=str(namespace),
@@ -141,7 +141,7 @@ class RecordingPlan:
         for skipped in self.skipped:
             by_reason.setdefault(skipped.reason, []).append(
                 absolute_name(skipped.spec, namespace))
-        return 'not recording ' + '; '.join(f'{", ".join(names)}: {reason}'
+        return 'not recording ' + '; '.join(', '.join(names) + f': {reason}'
                                             for reason, names in by_reason.items())
 
 
@@ -166,9 +166,9 @@ def plan_recording(specs: Iterable[TopicSpec],
             recorded.append(spec)
             continue
         package = spec.msgtype.split('/')[0]
+        debian = package.replace('_', '-')
         hint = (f'; the ROS 2 Jazzy wheels do not ship {package}, install '
-                f'ros-jazzy-{package.replace("_", "-")} to record it'
-                if package in _WHEELS_LACK else '')
+                f'ros-jazzy-{debian} to record it' if package in _WHEELS_LACK else '')
         skipped.append(SkippedTopic(spec, f'{spec.msgtype} cannot be imported{hint}'))
     return RecordingPlan(tuple(recorded), tuple(skipped))
 
@@ -258,5 +258,5 @@ class Recording:
         if written:
             line += f': {written}'
         if silent:
-            line += f'; none on {", ".join(silent)}'
+            line += '; none on ' + ', '.join(silent)
         return line

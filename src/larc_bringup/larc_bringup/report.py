@@ -178,7 +178,8 @@ def write_figures(trials: dict[str, Trial], bags: dict[str, Path], out_dir: Path
         for k, label in enumerate(('tau1 [N]', 'tau2 [N m]', 'tau3 [N m]')):
             axes_grid[k, column].plot(t, tau[:, k], color=COLORS[n], lw=0.6)
             axes_grid[k, column].set_ylabel(label)
-        axes_grid[0, column].set_title(f'Fig. 7 ({"abcd"[column]}): control inputs, {n}')
+        panel = 'abcd'[column]
+        axes_grid[0, column].set_title(f'Fig. 7 ({panel}): control inputs, {n}')
         axes_grid[-1, column].set_xlabel('t [s]')
     save(fig, 'fig7_control_inputs.png')
     return written

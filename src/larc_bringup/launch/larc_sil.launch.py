@@ -50,7 +50,7 @@ def _settings(context: Any) -> StackSettings:
     for name in CONFIG_FILES:
         if not (config_dir / name).is_file():
             raise RuntimeError(f'config_dir:={config_dir} lacks {name}; pass a directory '
-                               f'with {", ".join(CONFIG_FILES)}')
+                               'with ' + ', '.join(CONFIG_FILES))
     rate = arg('real_time_factor')
     profile = arg('profile')
     return StackSettings(config_dir=config_dir, bag=out, controller_type=arg('controller'),

@@ -118,7 +118,8 @@ def test_recording_counts_per_topic_and_moves_a_complete_bag_into_place(
     for i in range(3):
         recording.write(topics.ODOMETRY, _cdr_odometry(0.1 * i), 100 + i)
     assert not (tmp_path / 'bag').exists()
-    assert recording.close() == (f'3 messages in {tmp_path / "bag"}: /v1/auv/odometry 3; '
+    bag = tmp_path / 'bag'
+    assert recording.close() == (f'3 messages in {bag}: /v1/auv/odometry 3; '
                                  'none on /v1/auv/wrench_command')
     assert [p.name for p in tmp_path.iterdir()] == ['bag']
     with Reader(tmp_path / 'bag') as reader:

@@ -200,8 +200,8 @@ def resolve_parameters(schema: Iterable[ParamSpec], overrides: Mapping[str, Any]
     unknown = sorted(set(overrides) - set(specs))
     if unknown:
         raise ParameterError(
-            f'unknown parameter(s) {", ".join(unknown)} in {source}; known parameters: '
-            f'{", ".join(sorted(specs))}')
+            'unknown parameter(s) ' + ', '.join(unknown) + f' in {source}; known parameters: '
+            + ', '.join(sorted(specs)))
     return {name: spec.check(overrides[name], source=source) if name in overrides
             else spec.default for name, spec in specs.items()}
 

@@ -37,7 +37,8 @@ def test_bag_reads_back_with_types_topics_and_qos(tmp_path: Path, storage: str) 
     assert metadata['version'] == 9
     assert metadata['storage_identifier'] == storage
     assert metadata['ros_distro'] == 'jazzy'
-    assert metadata['relative_file_paths'] == [f'trial.{"mcap" if storage == "mcap" else "db3"}']
+    suffix = 'mcap' if storage == 'mcap' else 'db3'
+    assert metadata['relative_file_paths'] == [f'trial.{suffix}']
     assert (path / metadata['relative_file_paths'][0]).is_file()
     qos = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
            for t in metadata['topics_with_message_count']}

@@ -177,7 +177,7 @@ class ControllerConfig:
         kind = v['controller_type']
         if kind not in CONTROLLER_TYPES:
             raise ParameterError(f'controller_type {kind!r} is not one of '
-                                 f'{", ".join(CONTROLLER_TYPES)}')
+                                 + ', '.join(CONTROLLER_TYPES))
         lam = v['rls.forgetting_factor']
         if not 0.0 < lam <= 1.0:
             raise ParameterError(f'rls.forgetting_factor (lambda) {lam!r} must be in (0, 1]: '

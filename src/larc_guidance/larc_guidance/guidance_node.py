@@ -69,9 +69,8 @@ class GuidanceNode(Node):
                                  self._on_reference, qos_profile(topics.REFERENCE.qos))
         self.create_subscription(Odometry, topics.ODOMETRY.name, self._on_odometry,
                                  qos_profile(topics.ODOMETRY.qos))
-        self.get_logger().info(
-            f'route {trajectory.trajectory_id}, '
-            f'{"feedforward " + profile_path if profile else "no feedforward"}')
+        feedforward = 'feedforward ' + profile_path if profile else 'no feedforward'
+        self.get_logger().info(f'route {trajectory.trajectory_id}, {feedforward}')
 
     def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         reference = convert_or_warn(self, 'reference', sample_from_reference_msg, msg,

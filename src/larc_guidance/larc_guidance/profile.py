@@ -199,7 +199,8 @@ def load_profile(path: str | Path) -> FeedforwardProfile:
                            f'"# {MAGIC}")')
     header_end = next((i for i, line in enumerate(lines) if not line.startswith('#')), None)
     if header_end is None or lines[header_end].strip() != ','.join(COLUMNS):
-        raise ProfileError(f'{path}: the table must start with the header {",".join(COLUMNS)}')
+        raise ProfileError(f'{path}: the table must start with the header '
+                           + ','.join(COLUMNS))
     try:
         document = yaml.safe_load('\n'.join(line[2:] for line in lines[1:header_end]))
     except yaml.YAMLError as exc:

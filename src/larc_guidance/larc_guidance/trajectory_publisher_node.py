@@ -72,9 +72,10 @@ class TrajectoryPublisherNode(Node):
                 ClockMsg, topics.CLOCK.name, self._on_clock, qos_profile(topics.CLOCK.qos))
         else:
             self._timer = self.create_timer(1.0 / rate, self._on_tick)
+        clock = '/clock' if self._timer is None else 'the ROS clock'
         self.get_logger().info(
             f'route {self._trajectory.trajectory_id}: {self._trajectory.duration:.1f} s at '
-            f'{rate:.1f} Hz, on {"/clock" if self._timer is None else "the ROS clock"}')
+            f'{rate:.1f} Hz, on {clock}')
 
     def _on_clock(self, msg: ClockMsg) -> None:
         ns = cv.nanoseconds(msg.clock)
