@@ -49,12 +49,16 @@ from rclpy.signals import SignalHandlerOptions
 RECORD_DEPTH = 1000
 """History depth of the recording subscriptions: 10 s at 100 Hz of slack when the recorder
 falls behind a fast lockstep trial, where a depth of 10 would drop messages silently."""
-GATE_TOPICS_DELAY_S = 1.0
+SETTLE_S = 0.5
 """The start gates count the subscriptions of the ``subscribe_last`` topics (the simulator's
-of the odometry, the trajectory publisher's of the reference on a vehicle): the recorder
-subscribes to them this long after the others [s, steady clock], so that by the time a gate
-sees the recorder every writer has matched its other readers too (discovery between
-running participants takes milliseconds) and the bag holds trial time 0 of every topic."""
+of the odometry, the trajectory publisher's of the reference on a vehicle). The recorder
+subscribes to them only once each ``connect_first`` topic has a publisher matched to its
+subscription, and this long after [s, steady clock] for the writers' side of the same
+matches, so a gate that sees the recorder finds it connected to everything and the bag
+holds trial time 0 of every topic. A fixed delay instead is not enough: under load
+discovery takes seconds."""
+GATE_POLL_S = 0.05
+"""Period of that check [s, steady clock]."""
 DRAIN_IDLE_S = 0.3
 """On a stop, keep taking the messages DDS received before it until none was written for
 this long [s], so the bag ends where the trial did rather than where the recorder had got to.
@@ -87,7 +91,11 @@ class RecorderNode(Node):
             self._watch = ConnectionWatch(tuple(absolute_name(spec, config.namespace)
                                                 for spec in plan.recorded))
             self._gated = [spec for spec in plan.recorded if spec.name in config.subscribe_last]
-            self._gate_timer = self.create_timer(GATE_TOPICS_DELAY_S, self._on_gate_topics,
+            self._connect_first = [absolute_name(spec, config.namespace)
+                                   for spec in plan.recorded
+                                   if spec.name in config.connect_first]
+            self._connected_at: float | None = None
+            self._gate_timer = self.create_timer(GATE_POLL_S, self._on_gate_topics,
                                                  clock=steady)
             self._connection_timer = self.create_timer(
                 CONNECTION_CHECK_PERIOD_S, self._on_connection_check, clock=steady)
@@ -109,6 +117,13 @@ class RecorderNode(Node):
             qos_profile(qos), raw=True)
 
     def _on_gate_topics(self) -> None:
+        if self._connected_at is None:
+            if any(self._recorded[name].get_publisher_count() < 1
+                   for name in self._connect_first):
+                return
+            self._connected_at = time.monotonic()
+        if time.monotonic() - self._connected_at < SETTLE_S:
+            return
         self.destroy_timer(self._gate_timer)
         for spec in self._gated:
             self._subscribe(spec)

@@ -35,6 +35,9 @@ SCHEMA: tuple[ParamSpec, ...] = (
               'topics subscribed a moment after the others: those whose subscriptions a '
               "start gate counts (the simulator's odometry; a vehicle trial's reference), so "
               'a gate that sees the recorder sees it connected to everything'),
+    ParamSpec('connect_first', ('',),
+              'topics that must each have a matched publisher before the subscribe_last ones '
+              "are subscribed (the trial's publishers); empty: none"),
 )
 """Every parameter of the recorder node."""
 
@@ -57,6 +60,8 @@ class RecorderConfig:
         Prefix of the relative topic names, as :class:`~larc_common.bag.BagRecorder` takes.
     subscribe_last
         Contract names of the topics to subscribe to last.
+    connect_first
+        Contract names of the topics whose publishers must be matched before that.
 
     """
 
@@ -64,6 +69,7 @@ class RecorderConfig:
     storage: str
     namespace: str
     subscribe_last: tuple[str, ...] = ()
+    connect_first: tuple[str, ...] = ()
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParamValue]) -> RecorderConfig:
@@ -83,10 +89,11 @@ class RecorderConfig:
         if storage not in STORAGES:
             raise ParameterError(f'parameter storage {storage!r} is not one of '
                                  + ', '.join(sorted(STORAGES)))
-        last = values['subscribe_last']
-        assert isinstance(last, tuple)
+        last, first = values['subscribe_last'], values['connect_first']
+        assert isinstance(last, tuple) and isinstance(first, tuple)
         return cls(output=Path(output), storage=str(storage), namespace=str(namespace),
-                   subscribe_last=tuple(str(name) for name in last))
+                   subscribe_last=tuple(str(name) for name in last if name),
+                   connect_first=tuple(str(name) for name in first if name))
 
 
 def message_class_path(msgtype: str) -> tuple[str, str]:

@@ -170,12 +170,21 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
                 arguments=('--frame-id', parent, '--child-frame-id', child, '--qx', repr(qx),
                            '--qy', repr(qy), '--qz', repr(qz), '--qw', repr(qw)),
                 requires=('tf2_ros',)))
-    # The topic whose subscriptions the trial's start gate counts (see larc_recorder).
+    # The topic whose subscriptions the trial's start gate counts, and the published ones the
+    # recorder connects to before it subscribes to that (see larc_recorder).
     gate_topic = topics.ODOMETRY.name if sim_time else topics.REFERENCE.name
+    unpublished = {gate_topic, topics.TF.name, topics.TF_STATIC.name}
+    if not sim_time:
+        unpublished |= {topics.CLOCK.name, topics.DISTURBANCE.name}
+    if settings.controller_type == 'pid':  # PID estimates nothing
+        unpublished.add(topics.PARAMETER_ESTIMATES.name)
+    connect_first = tuple(spec.name for spec in topics.TRIAL_TOPICS
+                          if spec.name not in unpublished)
     processes.append(NodeProcess('larc_recorder', 'larc_bringup', 'larc_recorder',
                                  overrides={**common, 'output': str(settings.bag),
                                             'storage': settings.storage,
-                                            'subscribe_last': (gate_topic,)},
+                                            'subscribe_last': (gate_topic,),
+                                            'connect_first': connect_first},
                                  role='recorder'))
     return processes
 

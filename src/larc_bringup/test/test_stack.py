@@ -36,6 +36,14 @@ def test_sim_trial_runs_every_node_on_sim_time_in_lockstep():
     assert plan['trajectory_publisher'].role == 'done'
     assert plan['larc_recorder'].role == 'recorder'
     assert plan['larc_recorder'].overrides['output'] == '/tmp/bag'
+    recorder = plan['larc_recorder'].overrides
+    assert recorder['subscribe_last'] == ('auv/odometry',)
+    # Every topic some node of this trial publishes, the gated one aside.
+    assert set(recorder['connect_first']) == {
+        '/clock', 'auv/disturbance', 'auv/wrench_command', 'auv/reference', 'auv/path',
+        'auv/velocity_setpoint', 'auv/acceleration_setpoint', 'auv/guidance/feedforward',
+        'auv/guidance/path_error', 'auv/guidance/attitude_error',
+        'auv/controller/parameter_estimates', '/diagnostics'}
 
 
 def test_real_time_trial_keeps_the_files_pairing_limit():
@@ -54,6 +62,13 @@ def test_vehicle_trial_has_no_simulator_and_waits_for_the_driver():
     static = [p for p in plan.values() if p.executable == 'static_transform_publisher']
     assert [p.requires for p in static] == [('tf2_ros',), ('tf2_ros',)]
     assert list(plan)[-1] == 'larc_recorder'
+    recorder = plan['larc_recorder'].overrides
+    assert recorder['subscribe_last'] == ('auv/reference',)
+    connect_first = set(recorder['connect_first'])
+    assert 'auv/odometry' in connect_first  # the driver's
+    assert not connect_first & {'/clock', 'auv/disturbance', 'auv/reference', '/tf'}
+    assert 'auv/controller/parameter_estimates' not in set(
+        _plan(vehicle=True, controller_type='pid')['larc_recorder'].overrides['connect_first'])
 
 
 def test_unknown_controller_is_refused():
