@@ -83,7 +83,8 @@ def test_config_requires_an_output_and_a_known_storage() -> None:
     def config(**values: Any) -> RecorderConfig:
         return RecorderConfig.from_values(resolve_parameters(SCHEMA, values, source='test'))
 
-    assert config(output='bags/a') == RecorderConfig(Path('bags/a'), 'mcap', '', ('auv/odometry',), ())
+    assert config(output='bags/a') == RecorderConfig(Path('bags/a'), 'mcap', '',
+                                                     ('auv/odometry',), ())
     assert config(output='b', storage='sqlite3', namespace='v1').storage == 'sqlite3'
     with pytest.raises(ParameterError, match='output is required'):
         config()
