@@ -64,9 +64,10 @@ def test_graph_trial_flies_the_embedded_runners_loop(short_configs, tmp_path):
         sim_config=short_configs['sim'], guidance_config=short_configs['guidance'],
         controller_config=short_configs['controller']))
     embedded_trial = read_trial(embedded.bag)
-    # Lockstep flies the embedded runner's loop: the same odometry at the same stamps.
+    # Lockstep flies the embedded runner's loop: the same odometry at the same stamps, to
+    # the last bit.
     assert np.array_equal(trial.t, embedded_trial.t)
-    assert np.abs(np.asarray(trial.position) - embedded_trial.position).max() < 1e-9
+    assert np.array_equal(trial.position, embedded_trial.position)
     graph_totals = trial_metrics(trial, WINDOW)
     embedded_totals = trial_metrics(embedded_trial, WINDOW)
     for kind in ('mae', 'mse'):

@@ -44,9 +44,11 @@ from larc_guidance.config import (
     PUBLISHER_SCHEMA,
 )
 from larc_guidance.ffc_los import FfcLosGuidance
-from larc_guidance.messages import path_msg, reference_fields
+from larc_guidance.messages import path_msg, reference_fields, sample_from_reference_fields
 from larc_guidance.profile import load_profile
+from larc_guidance.trajectory import ReferenceSample, Trajectory
 
+_NS_PER_S = 1_000_000_000
 RECORDED_TOPICS = topics.TRIAL_TOPICS
 """What the runner records, as ``ros2 bag record`` of the graph's topics would."""
 
@@ -260,12 +262,14 @@ def run_trial(settings: TrialSettings,
             t = plant.t
             truth = plant.state()
             measured = truth if noise is None else noise.apply(truth)
-            reference = trajectory.sample(min(k * dt, trajectory.duration))
-            g = guidance.step(measured, reference)
-            controller.set_odometry(measured)
-            controller.set_velocity_setpoint(t, g.u_d, g.q_d, g.r_d)
-            controller.set_acceleration_setpoint(t, g.du_d, g.dq_d, g.dr_d)
-            out = controller.step(t)
+            # What the graph's nodes read from their messages, so that both executors fly
+            # the same numbers (see as_received).
+            received, reference, t_step = as_received(measured, trajectory)
+            g = guidance.step(received, reference)
+            controller.set_odometry(received)
+            controller.set_velocity_setpoint(received.t, g.u_d, g.q_d, g.r_d)
+            controller.set_acceleration_setpoint(received.t, g.du_d, g.dq_d, g.dr_d)
+            out = controller.step(t_step)
             command = out.command
             if rec is not None:
                 t_rec = time.perf_counter()
@@ -297,6 +301,32 @@ def run_trial(settings: TrialSettings,
                        wall_s=time.perf_counter() - start, record_s=record_s,
                        messages=0 if bag is None else bag.message_count,
                        saturated_steps=(counts[0], counts[1], counts[2]))
+
+
+def as_received(measured: VehicleState, trajectory: Trajectory
+                ) -> tuple[VehicleState, ReferenceSample, float]:
+    """
+    Return the odometry, reference and step time the graph's nodes would work with.
+
+    In the graph every value crosses a message: stamps are integer nanoseconds (read back
+    as ``sec + nanosec * 1e-9``, or as ``ns * 1e-9`` by the trajectory publisher's clock and
+    the controller's step), attitudes are quaternions. Taking the same round trips here keeps
+    the embedded runner's trajectory bit-identical to the lockstep graph's instead of 4e-15 m
+    away, which a learned profile's last digits would amplify.
+    """
+    ns = round(measured.t * _NS_PER_S)
+    sec, nanosec = divmod(ns, _NS_PER_S)
+    x, y, z, theta, psi = measured.eta
+    u, v, w, q, r = measured.nu
+    received = cv.state_from_pose_twist(
+        float(sec) + float(nanosec) * 1e-9, topics.FRAME_ODOM_NED, topics.FRAME_BASE_LINK_FSD,
+        (x, y, z), frames.euler_zyx_to_quaternion(0.0, theta, psi), (u, v, w), (0.0, q, r))
+    sample = trajectory.sample(min(ns * 1e-9, trajectory.duration))
+    transform, velocity, acceleration = reference_fields(sample)
+    dsec, dnanosec = divmod(round(sample.t * _NS_PER_S), _NS_PER_S)
+    reference = sample_from_reference_fields(float(dsec) + 1e-9 * float(dnanosec), transform,
+                                             velocity, acceleration)
+    return received, reference, ns * 1e-9
 
 
 def _record_step(rec: _Recorder, t: float, measured: VehicleState, reference: Any, g: Any,
