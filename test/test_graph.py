@@ -17,7 +17,6 @@ from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.cli import compare_main
-from larc_bringup.embedded import run_trial, TrialSettings
 import numpy as np
 import pytest
 
@@ -59,11 +58,12 @@ def test_graph_trial_flies_the_embedded_runners_loop(short_configs, tmp_path):
 
     trial = read_trial(bag)
     assert trial.t[0] == 0.0 and trial.t[-1] == pytest.approx(60.0)
-    embedded = run_trial(TrialSettings(
-        controller_type='arc', profile=None, bag=tmp_path / 'embedded',
-        sim_config=short_configs['sim'], guidance_config=short_configs['guidance'],
-        controller_config=short_configs['controller']))
-    embedded_trial = read_trial(embedded.bag)
+    # Through the same script, so both executors run in the same Python and numpy (the
+    # compatibility pass runs this test under other versions than run_sil.sh's .venv).
+    result = _run_sil('--backend', 'embedded', '--config-dir', str(short_configs['dir']),
+                      '--out', str(tmp_path / 'embedded'), domain=61)
+    assert result.returncode == 0, result.stderr[-3000:]
+    embedded_trial = read_trial(tmp_path / 'embedded')
     # Lockstep flies the embedded runner's loop: the same odometry at the same stamps, to
     # the last bit.
     assert np.array_equal(trial.t, embedded_trial.t)
