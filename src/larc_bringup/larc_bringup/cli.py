@@ -109,8 +109,8 @@ def check_trial_complete(bag: Path, guidance_config: Path) -> float:
     """
     Return the trial time a recorded bag reaches [s]; raise if it stops short of the route.
 
-    ``ros2 launch`` may return 0 after a node failed (the failure's exit only triggers the
-    shutdown), so the bag is what tells a complete trial.
+    Every node may have exited cleanly and the trial still be short (a vehicle driver that
+    stopped, a route edited mid-trial), so the bag is what tells a complete trial.
 
     Raises
     ------

@@ -95,7 +95,7 @@ TRIAL_TOPICS = (
     ACCELERATION_SETPOINT, FEEDFORWARD, PATH_ERROR, ATTITUDE_ERROR, PARAMETER_ESTIMATES,
     DIAGNOSTICS, TF, TF_STATIC,
 )
-"""What a trial records, in the ROS graph (``ros2 bag record``) and in the embedded runner."""
+"""What a trial records, in the ROS graph (``larc_recorder``) and in the embedded runner."""
 
 
 def absolute_name(spec: TopicSpec, namespace: str = '') -> str:
