@@ -10,8 +10,6 @@ import importlib.util
 import itertools
 import math
 from pathlib import Path
-import sys
-from types import ModuleType
 
 from auv_sim_node.config import NODE_NAME, SCHEMA
 from larc_common import conversions as cv
@@ -24,20 +22,9 @@ rclpy = pytest.importorskip(
     'scripts/setup.sh')
 
 
-def _graph_helpers() -> ModuleType:
-    """Load the repository's test/ros_graph_helpers.py (test directories are no packages)."""
-    name = 'ros_graph_helpers'
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name, Path(__file__).resolve().parents[3] / 'test' / f'{name}.py')
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-graph = _graph_helpers()
+# After rclpy's skip: the helpers import rclpy (the repository's conftest.py puts test/
+# on the path).
+graph = pytest.importorskip('ros_graph_helpers')
 msgs = cv.message_types_from_rclpy()
 SIM_FILE = graph.CONFIG / 'auv_sim.yaml'
 

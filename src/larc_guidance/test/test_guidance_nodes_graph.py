@@ -6,11 +6,8 @@ on sim time) or the odometry and reference (to guidance), and reads what comes b
 test has a ROS domain of its own (see test/ros_graph_helpers.py at the repository root).
 """
 
-import importlib.util
 import math
 from pathlib import Path
-import sys
-from types import ModuleType
 
 from larc_common import conversions as cv
 from larc_common import topics
@@ -30,20 +27,9 @@ rclpy = pytest.importorskip(
     'scripts/setup.sh')
 
 
-def _graph_helpers() -> ModuleType:
-    """Load the repository's test/ros_graph_helpers.py (test directories are no packages)."""
-    name = 'ros_graph_helpers'
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name, Path(__file__).resolve().parents[3] / 'test' / f'{name}.py')
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-graph = _graph_helpers()
+# After rclpy's skip: the helpers import rclpy (the repository's conftest.py puts test/
+# on the path).
+graph = pytest.importorskip('ros_graph_helpers')
 msgs = cv.message_types_from_rclpy()
 GUIDANCE_FILE = graph.CONFIG / 'larc_guidance.yaml'
 TRAJECTORY = build_trajectory(load_parameters(PUBLISHER_SCHEMA, GUIDANCE_FILE, PUBLISHER_NODE))
