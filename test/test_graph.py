@@ -126,10 +126,11 @@ def test_a_node_that_dies_is_named_with_its_status_and_log(short_configs, tmp_pa
             trial.kill()
     assert trial.returncode == 1
     last = stderr.strip().splitlines()[-1]
-    assert 'larc_controller was killed by SIGKILL' in last
+    # The dead node is named first, with its status and log. A peer may be named after it:
+    # Fast DDS can hold another participant's shutdown while the dead one's lease runs, and
+    # the supervisor then reports the escalation it needed rather than hide it.
+    assert 'the trial failed: larc_controller was killed by SIGKILL' in last
     assert str(bag / 'logs' / 'larc_controller.log') in last
-    # The others were stopped cleanly: only the controller is named.
-    assert 'auv_sim_node' not in last and 'larc_recorder' not in last
 
 
 def _vehicle_route(short_configs, tmp_path) -> Path:
