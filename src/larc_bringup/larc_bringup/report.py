@@ -20,7 +20,8 @@ import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
 
 CONTROLLERS = ('LARC', 'ARC', 'RC', 'PID')
-COLORS = {'LARC': 'tab:blue', 'ARC': 'tab:orange', 'RC': 'indigo', 'PID': 'darkgoldenrod'}
+# Okabe-Ito colours: hues far apart, safe for the common colour-vision deficiencies.
+COLORS = {'LARC': '#0072B2', 'ARC': '#D55E00', 'RC': '#009E73', 'PID': '#CC79A7'}
 
 SEED_TABLE_3: dict[str, dict[str, dict[str, float]]] = {
     'LARC': {'mae': {'total': 1.7408, 'x': 0.027663, 'y': 0.059487, 'z': 0.119767,
