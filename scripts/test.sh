@@ -33,7 +33,7 @@ mapfile -t node_files < <(ls src/*/*/*_node.py src/larc_common/larc_common/rclpy
   src/*/launch/*.launch.py
 
 step 'pytest'
-"$bin/pytest" -q "$@"
+"$bin/pytest" -q --run-slow "$@"
 
 step 'colcon build of ros2_ws'
 (cd ros2_ws && "$bin/colcon" --log-base log build --build-base build --install-base install \
@@ -64,7 +64,7 @@ if [[ -z "$python312" ]]; then
 else
   ./scripts/setup.sh --venv "$root/.venv-compat" --requirements requirements/compat.txt \
     --python "$python312"
-  "$root/.venv-compat/bin/python" -m pytest -q -p no:cacheprovider "$@"
+  "$root/.venv-compat/bin/python" -m pytest -q -p no:cacheprovider --run-slow "$@"
 fi
 echo
 echo 'All checks passed.'
