@@ -33,6 +33,18 @@ def trial_metrics(trial: Trial, window: tuple[float, float] = DEFAULT_WINDOW
     """
     Return ``{'window_s': [t0, t1], 'mae': {...}, 'mse': {...}}`` with a ``total`` each.
 
+    Parameters
+    ----------
+    trial
+        The recorded trial.
+    window
+        ``(t0, t1)`` of trial time [s], both ends included.
+
+    Returns
+    -------
+    dict
+        MAE [m, deg] and MSE [m^2, deg^2] per channel of :data:`CHANNELS`, and their sums.
+
     Raises
     ------
     BagError
