@@ -1,26 +1,15 @@
 """
 The dynamic controller: input monitoring, one velocity law, saturation and status.
 
-:class:`DynamicController` is the ROS-free core the node and the embedded runner drive. It
-holds the latest odometry and setpoints it was given, and on :meth:`DynamicController.step`
-returns the saturated wrench command with a status for ``/diagnostics``. It never reads a
+:class:`DynamicController` is the ROS-free core the node and the embedded runner drive: it
+holds the latest odometry and setpoints and, on :meth:`DynamicController.step`, returns the
+saturated wrench command [N, N m, N m] with a status for ``/diagnostics``. It never reads a
 clock: every method takes the time in seconds (sim time in the ROS graph).
 
-Safety logic
-------------
-* Odometry and the velocity setpoint are required. If either is missing, carries NaN or inf,
-  or is older than ``stale_timeout`` (seed setup: 0.2 s) relative to the newest time the
-  controller has seen (any input stamp or step time), the command is zero and the status is
-  ERROR (WARN while waiting for the first message). The law's filters restart when valid
-  data returns, so a gap never enters the identifier as a giant step; the estimates and
-  integrators are kept, and control resumes by itself.
-* The acceleration setpoint is feedforward only: when it is missing, stale or not finite the
-  law runs with ``nu_d_dot = 0`` and the status is WARN.
-* Odometry stamps that go back by more than ``stale_timeout`` (a simulator restart, a bag
-  replayed in a loop) reset the controller to its initial state; a smaller step back is an
-  out-of-order message and is ignored.
-* The command is clipped to the actuator limits (Assumption 2); the clipped channels are
-  reported in the output and the status is WARN.
+Safety logic: missing, non-finite or stale odometry or velocity setpoint gives a zero wrench
+and the law restarts its filters when data returns; a missing acceleration setpoint only
+drops the feedforward; odometry going back in time resets; the command is clipped to the
+actuator limits (seed Assumption 2). The rules in full: doc/controller.md, section 5.
 """
 
 from __future__ import annotations

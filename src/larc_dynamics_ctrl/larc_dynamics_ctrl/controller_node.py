@@ -1,23 +1,14 @@
 """
 ROS 2 node of the dynamic controller: thin adapter over larc_dynamics_ctrl's cores.
 
-It steps the controller once per ``auv/odometry`` message, with the ``auv/velocity_setpoint``
-and ``auv/acceleration_setpoint`` guidance computed from that odometry (same stamp; the rule
-for every arrival order, a missing acceleration and a late setpoint is
-:class:`~larc_dynamics_ctrl.lockstep.StepGate`), and publishes ``auv/wrench_command`` with
-that odometry's stamp copied exactly, the parameter estimates (every ``estimates_period``,
-ARC and RC only) and ``/diagnostics`` (on every change of the status and every
-``diagnostics_period``).
-
-Stepping on the matching setpoints keeps the loop in the simulator's lockstep, as the
-embedded runner does: stepping on the odometry itself would act on the previous step's
-setpoint, and a one-step delay is more than the pitch and yaw loops (``K_D`` at 79 % of the
-sampled-data limit ``2 m / dt``) can afford. A watchdog timer on the node's clock (sim time
-under ``use_sim_time``) steps the controller when no step happened for ``stale_timeout``, so
-the vehicle gets a zero wrench when odometry or guidance stops instead of holding the last
-command. Message stamps and the node clock must share a time base (``use_sim_time`` with the
-simulator, the ROS clock on a vehicle): otherwise every input looks stale and the command
-stays zero, with the ages in the diagnostics.
+It steps the controller once per ``auv/odometry`` message, with the velocity and
+acceleration setpoints guidance computed from that odometry (same stamp; the rule for every
+arrival order is :class:`~larc_dynamics_ctrl.lockstep.StepGate`), and publishes
+``auv/wrench_command`` with that odometry's stamp copied exactly, the parameter estimates
+(every ``estimates_period``; ARC and RC) and ``/diagnostics`` (on every change of the status
+and every ``diagnostics_period``). A watchdog timer on the node's clock commands a zero wrench
+when no step happened for ``stale_timeout``, so stamps and node clock must share a time base
+(``use_sim_time`` with the simulator). Why not a timer: doc/controller.md, section 5.
 """
 
 from __future__ import annotations

@@ -1,58 +1,15 @@
 """
 Online identification of Theta: projection-based, rate-limited RLS (seed Sec. 3.2.1).
 
-Prediction error from filtered signals (state-variable filter)
----------------------------------------------------------------
-Filtering both sides of eq. (9) by ``F(s) = a / (s + a)`` gives, with zero initial filter
-states and ``nu_f(0) = nu(0)``::
+Each channel fits ``y = phi_f^T Theta`` [N or N m], eq. (9) filtered by ``F(s) = a / (s + a)``
+so that no derivative of the measured velocity is formed; the prediction error is the
+seed's ``e_v,f``. One three-parameter RLS per channel, with the forgetting factor
+``lambda`` per control step (the sampled form of eq. (10), ``Gamma = P``), a rate limit,
+bounds, and a ``trace(P)`` guard against covariance wind-up.
 
-    M a (nu - nu_f) = Phi_f Theta + g0_f + tau_f + tau_d,f                        (9f)
-
-where ``x_f = F x``. The left side is the derivative of the filtered velocity, so no
-numerical derivative of the measured velocity is ever formed, and noise above ``a`` is
-attenuated. The filters are discretised with the bilinear (Tustin) rule at the actual step
-``dt``, which keeps ``a (nu - nu_f)`` exactly the filtered mean of ``nu_dot`` over each step;
-the smooth right-hand signals enter through their trapezoidal step average and ``tau``
-through the command held over the step (zero-order hold), so (9f) holds with an error of
-order ``dt^2``. The prediction error of channel ``i`` is::
-
-    epsilon_i = y_i - phi_f,i^T Theta_hat_i,   y_i = m_ii a (nu_i - nu_f,i) - g0_f,i - tau_f,i
-
-the seed's ``e_v,f``; the unmodelled ``tau_d,f`` is part of it.
-
-Discrete RLS and its mapping to eq. (10)
-----------------------------------------
-Each channel runs its own three-parameter RLS at the control rate, one update per control
-step ``k``::
-
-    g = P phi,  s = lambda + phi^T g,  Theta* = Theta_hat + g epsilon / s
-    P <- (P - g g^T / s) / lambda
-
-with forgetting factor ``lambda`` (seed: 0.98) and ``P(0) = p0 I`` (seed: 100 I). This is
-the sampled form of eq. (10), ``Gamma_dot = lambda_c Gamma - beta Gamma Phi^T Phi Gamma``,
-with ``Gamma = P``, ``lambda_c = -ln(lambda) / dt`` (2.0 1/s for lambda = 0.98 at
-dt = 0.01 s: a memory of ``dt / (1 - lambda)`` = 0.5 s) and ``beta = 1 / (lambda dt)``; the
-seed uses the same letter for the forgetting factor of Sec. 4 and the rate of eq. (10).
-
-Projection, rate limit and wind-up guard
-----------------------------------------
-* Rate limit: every element moves by at most ``rate_limit * dt`` per step, so
-  ``|dTheta_hat/dt| <= rate_limit`` (seed: 10 per second, in each coefficient's unit).
-* Projection: every element stays within its physical bounds ``[min, max]``.
-* Both constraints together are one box around the previous estimate. An update that
-  leaves the box is projected onto it in the metric of ``P^-1`` (:func:`_project`), the
-  projection under which RLS stays a least-squares estimate (as in Goodwin and Sin, Adaptive
-  Filtering, Prediction and Control, 1984): when one coefficient hits its bound, the
-  coefficients whose errors are correlated with it move too. Clipping each element alone is
-  what Yao's discontinuous projection does for gradient laws; under RLS it lets a poorly
-  excited coefficient sit on its bound while the well excited ones absorb the error with
-  wrong values (measured in ``doc/controller.md``, section 2).
-* Covariance wind-up: with ``lambda < 1`` and poor excitation, ``P`` grows as
-  ``lambda^-k`` in the unexcited directions. When the division by ``lambda`` would take
-  ``trace(P)`` above ``max_trace`` (configured as ``trace(P(0))``), ``P`` is scaled onto that
-  trace instead; this bounds the adaptation gain without changing its direction. A
-  non-positive or non-finite innovation variance ``s`` (rounding after a long run) resets
-  ``P`` to ``P(0)``.
+Decision: an update that leaves the box of rate limit and bounds is projected onto it in
+the metric of ``P^-1`` (:func:`_project`), not clipped per coefficient, so RLS stays a
+least-squares estimate. Derivation, eq. (10) mapping, measurements: doc/controller.md, sec. 2.
 """
 
 from __future__ import annotations
@@ -79,7 +36,8 @@ class RlsSettings:
     filter_bandwidth
         ``a`` of the state-variable filter ``a / (s + a)`` [rad/s].
     max_trace
-        Bound on ``trace(P)`` per channel; ``None`` uses ``trace(P(0))``.
+        Bound on ``trace(P)`` per channel, the wind-up guard; ``None`` uses
+        ``trace(P(0))``.
 
     """
 
@@ -118,7 +76,8 @@ class ChannelRls:
     Parameters
     ----------
     theta0, minimum, maximum
-        Initial estimate and bounds of the three coefficients.
+        Initial estimate and bounds of the three coefficients (units of
+        :data:`~larc_dynamics_ctrl.model.PARAMETER_UNITS`).
     settings
         Forgetting factor, ``P(0)``, rate limit and trace bound.
 
@@ -172,7 +131,7 @@ class ChannelRls:
         Parameters
         ----------
         f1, f2, f3
-            Filtered regressor ``phi_f`` of the channel.
+            Filtered regressor ``phi_f`` of the channel [N or N m per unit of its coefficient].
         y
             Filtered measurement ``m a (nu - nu_f) - g0_f - tau_f`` [N or N m].
         dt
@@ -225,19 +184,12 @@ def _project(theta: Vector3, lower: Vector3, upper: Vector3,
     """
     Project ``theta`` onto the box ``[lower, upper]`` in the metric of ``P^-1``.
 
-    Active set, one coordinate at a time, the most violated first (in units of its standard
-    deviation ``sqrt(P_jj)``): coordinate ``j`` is put on its bound ``b_j`` and the free ones
-    move by the regression of their errors on that of ``j``::
-
-        theta_i <- theta_i - P_ij (theta_j - b_j) / P_jj
-
-    then ``P`` is conditioned on ``theta_j`` and the next violated coordinate, if any, is
-    treated the same way. Each step is the minimiser of ``(x - theta)^T P^-1 (x - theta)``
-    with ``x_j = b_j``: the estimate stays the best one given the data, since the errors of
-    correlated coefficients move together. Clipping each coordinate alone would instead
-    leave the free ones where an estimate outside the box put them. Unrolled for three
-    coordinates: this runs at nearly every step while a disturbance holds the estimates on
-    their bounds.
+    Active set, the most violated coordinate first (in units of ``sqrt(P_jj)``): coordinate
+    ``j`` goes to its bound ``b_j`` and the free ones move by the regression of their errors
+    on its error, ``theta_i <- theta_i - P_ij (theta_j - b_j) / P_jj``; then ``P`` is
+    conditioned on ``theta_j`` and the next violated coordinate is treated alike. Unrolled
+    for three coordinates: it runs at nearly every step while a disturbance holds the
+    estimates on their bounds. Derivation: doc/controller.md, section 2.
     """
     p11, p12, p13, p22, p23, p33 = p
     t1, t2, t3 = theta

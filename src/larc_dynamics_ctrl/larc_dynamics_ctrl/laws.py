@@ -1,57 +1,14 @@
 """
-Velocity-tracking laws of the inner loop: ARC (eqs. (11)-(14)), RC and PID.
+Velocity-tracking laws of the inner loop: ARC (seed eqs. (11)-(14)), RC and PID.
 
-Every law maps the measured state and the setpoint to an unsaturated command; the
+Each law maps the measured state and the setpoint to an unsaturated command [N, N m, N m];
 :class:`~larc_dynamics_ctrl.controller.DynamicController` saturates it and hands the applied
-command back through :meth:`VelocityLaw.applied`, so the identifier and the integrators see
-what really acted on the vehicle. Errors are ``e_v = nu - nu_d`` per channel (u, q, r).
+command back through :meth:`VelocityLaw.applied`, so the identifier, the bound estimate and
+the integrators see what really acted on the vehicle. Errors are ``e_v = nu - nu_d``.
 
-Adaptive robust control (ARC) and robust control (RC)
------------------------------------------------------
-With the model ``M nu_dot = Phi Theta + g0 + tau + tau_d`` of eq. (9)::
-
-    tau   = tau_a + tau_s                                                       (11)
-    tau_a = M nu_d_dot - Phi(nu, eta2) Theta_hat - g0(eta2)                      (12)
-    tau_s = -K_D e_v + tau_s2,   tau_s2 = -h_hat sat(e_v / delta)                (13)
-
-which gives the error dynamics ``M e_v_dot = -Phi Theta_tilde - K_D e_v + tau_s2 + tau_d``
-(``Theta_tilde = Theta_hat - Theta``), the expression of eqs. (18)-(19). The seed's eq. (17)
-drops ``g0`` and eq. (18) writes ``tau = tau_d + tau_s`` for ``tau = tau_a + tau_s``; the signs
-here are the ones that make (18) follow from (9), (11) and (12).
-
-``tau_s2`` is the saturation (boundary layer) of thickness ``delta`` (seed: 0.05), continuous,
-so it does not chatter, and ``|tau_s2| <= h_hat``, eq. (14). The bound estimate follows the
-adaptation that cancels ``tau_s2`` in the derivative of ``V + h_tilde^2 / (2 gamma_p)``::
-
-    h_hat_dot = gamma_p e_v sat(e_v / delta),   h_hat in [0, h_max]             (14a)
-
-with ``gamma_p`` = 0.5 (seed) and a projection onto ``[0, h_max]``; it does not grow while
-the channel saturates, when the error measures the actuator limit rather than the
-uncertainty. Inside the boundary layer ``tau_s2`` is a linear gain ``h_hat / delta`` on top of
-``K_D``; the configuration refuses ``K_D + h_max / delta`` at or above the sampled-data limit
-``2 m_ii / dt`` (:func:`sampled_data_gain_limit`).
-
-RC is the same law with ``Theta_hat = Theta_nominal`` and ``h_hat = h_max`` fixed: no
-identification, no adaptive tuning (seed Sec. 4). ``h_max`` is the known bound ``h`` of the
-lumped uncertainty in eq. (14), which a fixed-parameter robust design must cover (Yao's
-deterministic robust control); ARC starts lower, at ``h_initial``, and adapts ``h_hat``
-within ``[0, h_max]``. Holding RC at ``h_initial`` instead (an earlier choice: "the same
-starting knowledge") leaves it a quarter of the surge robust gain, and on the seed scenario
-its along-track error is then ten times ARC's instead of 1.3 times (test_laws.py and
-test/test_system.py).
-ARC identifies Theta with :class:`~larc_dynamics_ctrl.identification.ParameterEstimator`
-(an indirect, estimation-based ARC: the projection keeps Theta_hat bounded and the robust
-term makes the loop ISS whatever the estimate, Sec. 3.3).
-
-PID
----
-A classical PID on the velocity errors, per channel, no model::
-
-    tau = K_P e + I - K_D' d/dt(nu_f),   I_dot = K_I e + (tau_sat - tau) / T_t
-
-with ``e = nu_d - nu``, the derivative taken on the measurement through a first-order
-state-variable filter like the identifier's (no derivative kick on setpoint steps), and
-back-calculation anti-windup with tracking time constant ``T_t`` (Astrom and Hagglund).
+Decisions (reasoning and measurements: doc/controller.md, sections 3 and 4): the signs of
+eqs. (12)-(18) are the ones that make (18) follow from (9), (11) and (12); RC holds
+``h_hat = h_max``, the known bound ``h`` of eq. (14), not ARC's starting value (test_laws.py).
 """
 
 from __future__ import annotations
@@ -71,6 +28,7 @@ def sampled_data_gain_limit(inertia: float, dt: float) -> float:
     For ``m nu_dot = tau`` with ``tau = -K nu`` held over each step ``dt``, the closed-loop
     pole is ``1 - K dt / m``; it leaves the unit circle at ``K = 2 m / dt``. With the
     damping compensated by the model term this is the limit; plant damping adds margin.
+    The configuration refuses ``K_D + h_max / delta`` (ARC, RC) or ``K_P`` (PID) at or above it.
 
     Parameters
     ----------
@@ -78,6 +36,11 @@ def sampled_data_gain_limit(inertia: float, dt: float) -> float:
         ``m_ii`` [kg or kg m^2].
     dt
         Control period [s].
+
+    Returns
+    -------
+    float
+        ``2 m / dt`` [N s/m or N m s/rad].
 
     """
     return 2.0 * inertia / dt
@@ -102,8 +65,9 @@ class VelocityLaw(Protocol):
         Return the unsaturated command (N, N m, N m) for the state at the step's end.
 
         ``dt`` is the time since the previous call [s] (0 on the first call after a reset
-        or restart); ``theta`` the pitch [rad]; ``u..r`` the body velocity; ``u_d, q_d, r_d``
-        the setpoint and ``du_d, dq_d, dr_d`` its time derivative.
+        or restart); ``theta`` the pitch [rad]; ``u..r`` the body velocity [m/s, rad/s];
+        ``u_d, q_d, r_d`` the setpoint [m/s, rad/s] and ``du_d, dq_d, dr_d`` its time
+        derivative [m/s^2, rad/s^2].
         """
 
     def applied(self, tau1: float, tau2: float, tau3: float, sat1: bool, sat2: bool,
@@ -117,7 +81,10 @@ class VelocityLaw(Protocol):
 @dataclass(frozen=True)
 class RobustSettings:
     """
-    Gains of the ARC/RC feedback, eqs. (13)-(14a) (seed Sec. 4 defaults).
+    Gains of the ARC/RC feedback, eqs. (13)-(14a).
+
+    ``k_d``, ``delta`` and ``gamma_p`` default to the seed's Sec. 4; the seed gives no ``h``:
+    why these bounds, doc/controller.md, section 3.
 
     Attributes
     ----------
@@ -159,6 +126,18 @@ class RobustSettings:
 class AdaptiveRobustLaw:
     """
     ARC of eqs. (11)-(14a) with RLS, or RC when ``adaptive`` is false.
+
+    ::
+
+        tau   = tau_a + tau_s                                                  (11)
+        tau_a = M nu_d_dot - Phi(nu, eta2) Theta_hat - g0(eta2)                 (12)
+        tau_s = -K_D e_v + tau_s2,   tau_s2 = -h_hat sat(e_v / delta)           (13)
+        h_hat_dot = gamma_p e_v sat(e_v / delta),   h_hat in [0, h_max]         (14a)
+
+    The saturation keeps ``|tau_s2| <= h_hat`` (eq. (14)) and is continuous, so it does not
+    chatter. (14a), the bound adaptation the seed names but does not print, cancels
+    ``tau_s2`` in the derivative of ``V + h_tilde^2 / (2 gamma_p)`` and stops while its
+    channel saturates. RC: ``Theta_hat`` = nominal and ``h_hat = h_max``, fixed (seed Sec. 4).
 
     Parameters
     ----------
@@ -303,6 +282,14 @@ class PidSettings:
 class PidLaw:
     """
     Classical PID on the velocity errors with back-calculation anti-windup.
+
+    Per channel, no model, ``e = nu_d - nu``::
+
+        tau = K_P e + I - K_D' d(nu_f)/dt,   I_dot = K_I e + (tau_sat - tau) / T_t
+
+    The derivative is taken on the measurement through a first-order state-variable filter
+    (no kick on setpoint steps); ``T_t`` is the tracking time constant of the anti-windup
+    (Astrom and Hagglund). Tuning: :mod:`larc_dynamics_ctrl.tuning`.
 
     Parameters
     ----------

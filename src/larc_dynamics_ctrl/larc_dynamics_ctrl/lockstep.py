@@ -1,32 +1,14 @@
 """
 When the controller node steps: once per odometry, on the setpoints computed from it.
 
-Guidance answers every ``auv/odometry`` message with an ``auv/acceleration_setpoint`` and an
-``auv/velocity_setpoint`` carrying that odometry's stamp. The controller node must step once
-per odometry, with the setpoints of that stamp, to stay in the simulator's lockstep (the
-pitch and yaw loops cannot afford a one-step delay, see ``doc/controller.md``). The three
-messages reach the node on separate subscriptions, in an order neither DDS nor the executor
-guarantees, so :class:`StepGate` decides, per arriving message, whether to step now. A step
-always acts on the newest odometry (the one the node has handed to the controller) and
-consumes it: there is never a second command for one odometry.
-
-* On time: once the newest odometry, its velocity setpoint and its acceleration setpoint are
-  all in, whichever arrives last, it steps. Setpoints that arrive before their odometry are
-  remembered (a few stamps back), so an odometry that lags guidance still gets its step.
-* No acceleration: until the first acceleration setpoint ever arrives, the velocity setpoint
-  alone is enough (a guidance that publishes none; the acceleration is feedforward only).
-* Lost acceleration: when the odometry moves on and the previous one had its velocity setpoint
-  but never got its step, it steps for the previous one first.
-* Late: a velocity setpoint older than the newest odometry, and newer than any setpoint a step
-  has used, steps at once on the newest odometry, and counts in :attr:`late_steps`: with a
-  guidance that lags by one period the vehicle still gets one command per odometry, one
-  period late, instead of waiting for the watchdog's zero wrench.
-* An odometry stamp older than the newest is an out-of-order message and changes nothing;
-  when the controller resets (time went back: a simulator restart, a bag loop), the node calls
-  :meth:`reset`.
-
-Stamps are integer nanoseconds: at wall-clock epochs (1.7e9 s) float seconds resolve only
-238 ns, and a round trip through them changes the stamp in about 7 % of cases.
+Guidance answers every ``auv/odometry`` message with an acceleration and a velocity setpoint
+carrying that odometry's stamp; the three reach the node on separate subscriptions, in no
+guaranteed order. :class:`StepGate` decides, per arriving message, whether to step now, so
+the node stays in the simulator's lockstep (the pitch and yaw loops cannot afford a one-step
+delay). A step acts on the newest odometry and consumes it: never two commands for one
+odometry. It also serves a guidance without accelerations, a lost acceleration and a
+guidance one period late; the rule case by case: doc/controller.md, section 5.
+Stamps are integer nanoseconds: at wall-clock epochs float seconds resolve only 238 ns.
 """
 
 from __future__ import annotations
@@ -35,7 +17,13 @@ _MEMORY = 16  # setpoint stamps remembered ahead of their odometry
 
 
 class StepGate:
-    """Lockstep rule of the controller node over integer-nanosecond stamps."""
+    """
+    Lockstep rule of the controller node over integer-nanosecond stamps.
+
+    Each ``on_*`` method takes the stamp [ns] of an arriving message and says whether to
+    step now (:meth:`on_odometry` for the previous and for the new odometry).
+    :attr:`late_steps` counts the steps made on a setpoint older than the newest odometry.
+    """
 
     def __init__(self) -> None:
         self.late_steps = 0

@@ -1,17 +1,14 @@
 """
 The controller's diagnostics and parameter-estimate messages (duck-typed, see larc_common).
 
-* ``/diagnostics``: a ``diagnostic_msgs/DiagnosticArray`` with one ``DiagnosticStatus``
-  named ``larc_controller: velocity control``, the level and message of the last
-  :class:`~larc_dynamics_ctrl.controller.ControlOutput` and the key-value pairs of
-  :meth:`~larc_dynamics_ctrl.controller.DynamicController.diagnostic_values`.
-* ``auv/controller/parameter_estimates``: a ``std_msgs/Float64MultiArray`` with one
-  dimension whose label lists the estimate names, comma-separated, in the order of ``data``.
-
-The level constants are read from the message class: they are ``bytes`` in rclpy (a ``byte``
-field) and ``int`` in the rosbags typestore, and each class accepts its own constants. The
-``float64[]`` data is built by ``types.float64_sequence``: a numpy array for rosbags, an
-``array.array('d')`` for rclpy, whose setter refuses a numpy array there.
+``/diagnostics``: a ``diagnostic_msgs/DiagnosticArray`` with one status,
+``larc_controller: velocity control``, carrying the level and message of the last
+:class:`~larc_dynamics_ctrl.controller.ControlOutput` and the key values of
+:meth:`~larc_dynamics_ctrl.controller.DynamicController.diagnostic_values`.
+``auv/controller/parameter_estimates``: a ``std_msgs/Float64MultiArray`` whose one dimension
+is labelled with the estimate names, comma-separated, in the order of ``data``. The level
+constants come from the message class (``bytes`` in rclpy, ``int`` in rosbags) and the data
+from ``types.float64_sequence`` (rclpy refuses a numpy array): each class takes only its own.
 """
 
 from __future__ import annotations

@@ -1,21 +1,13 @@
 """
-Tuning of the PID baseline by the SIMC rules on the nominal model.
+Tuning of the PID baseline by Skogestad's SIMC rules on the nominal model.
 
-Each velocity channel of eq. (3), linearised at the operating point ``nu0``, is a first-order
-lag ``m e_dot = -d_lin e + tau`` with ``d_lin = d + 2 d_2 |nu0|`` (linear plus linearised
-quadratic damping). Skogestad's SIMC rules (J. Process Control 13, 2003) for a first-order
-process ``k / (tau1 s + 1)`` with effective delay ``theta`` give a PI controller::
-
-    K_c = tau1 / (k (tau_c + theta)),   T_i = min(tau1, 4 (tau_c + theta)),   T_d = 0
-
-Here ``k = 1 / d_lin`` and ``tau1 = m / d_lin``, so ``K_c = m / (tau_c + theta)``. For a fair
-comparison the proportional gain is not free: it is set equal to the ARC/RC gain ``K_D``
-(same stiffness against fast errors, same use of the sampled-data margin of
-:func:`~larc_dynamics_ctrl.laws.sampled_data_gain_limit`), which fixes
-``tau_c + theta = m / K_D`` and hence ``T_i``. SIMC gives no derivative action for a
-first-order process (``K_D' = 0``; measured on the tracking profile of the tests, any
-``K_D' > 0`` raised the error slightly). The back-calculation tracking time constant is
-``T_t = T_i``.
+Each velocity channel of eq. (3), linearised at the helix cruise ``nu0``, is a first-order
+lag ``m e_dot = -d_lin e + tau`` with ``d_lin = d + 2 d_2 |nu0|`` and ``tau1 = m / d_lin``;
+SIMC (J. Process Control 13, 2003) gives the PI controller ``K_c = m / (tau_c + theta)``,
+``T_i = min(tau1, 4 (tau_c + theta))`` and no derivative action. Decision: for a fair
+comparison ``K_P`` equals the ARC/RC ``K_D`` (same stiffness, same share of the sampled-data
+margin), which fixes ``tau_c + theta = m / K_D``; the anti-windup uses ``T_t = T_i``.
+Resulting gains and the derivative trial: doc/controller.md, section 4.
 """
 
 from __future__ import annotations
