@@ -2,7 +2,8 @@
 Parameters of the trajectory publisher and of FFC-LOS guidance.
 
 Both nodes share the ``trajectory.*`` parameters (in the ``/**`` section of
-``config/larc_guidance.yaml``), so they fly the same route and agree on its identity.
+``config/larc_guidance.yaml``), so they fly the same route and agree on its identity. The
+gains and why they have their values: doc/guidance.md, section 1.
 """
 
 from __future__ import annotations

@@ -2,15 +2,12 @@
 ROS 2 node of FFC-LOS guidance: thin adapter over larc_guidance's cores.
 
 On every ``auv/odometry`` message it pairs the odometry with the newest ``auv/reference``
-(advanced to the odometry stamp, see :func:`larc_guidance.trajectory.extrapolate`), runs
-:class:`~larc_guidance.ffc_los.FfcLosGuidance` and publishes ``auv/velocity_setpoint``,
-``auv/acceleration_setpoint`` (same stamp), ``auv/guidance/feedforward``,
-``auv/guidance/path_error`` and ``auv/guidance/attitude_error``. Without a reference
-within ``max_reference_age`` of an odometry it publishes nothing, so the controller sees a
-stale setpoint and commands zero wrench; the newest such odometry is served as soon as a
-reference that pairs with it arrives. In lockstep that is what keeps the loop going when
-the trajectory publisher falls behind (or at trial time 0, where the two race); on a
-vehicle it serves the freshest odometry as soon as the reference is back.
+(advanced to the odometry stamp, :func:`larc_guidance.trajectory.extrapolate`), runs
+:class:`~larc_guidance.ffc_los.FfcLosGuidance` and publishes the acceleration and velocity
+setpoints and the ``auv/guidance/*`` signals, all with the odometry's stamp. Without a
+reference within ``max_reference_age`` it publishes nothing (the controller then commands
+zero wrench) and serves that odometry once a reference pairs with it, which keeps lockstep
+going when the trajectory publisher falls behind. Details: doc/guidance.md, section 3.
 """
 
 from __future__ import annotations

@@ -1,22 +1,12 @@
 """
 The ILC feedforward profile file, shared by guidance (reader) and the learner (writer).
 
-A profile is the feedforward ``eta_ILC(t)`` of seed eq. (4): three offsets in the
-Serret-Frenet frame (along-track, cross-track, normal) [m] on the trial timebase [s]. The
-file is plain text, so a person can read and plot it, and loads without pickle::
-
-    # larc-ilc-profile
-    # format_version: 1
-    # iteration: 1
-    # trajectory_id: 5b8f0f3c2f0e7a91
-    # ...more YAML metadata, each line behind '# '...
-    t_s,along_m,cross_m,normal_m
-    0.0,0.0,0.0,0.0
-    ...
-
-The metadata is YAML behind ``# ``: format version, iteration index, trajectory identity,
-source bag, gains, Q-filter, creation time and the source trial's error metrics. Profiles
-are written atomically and never overwrite an existing file unless asked.
+A profile is the feedforward ``eta_ILC(t)`` of seed eq. (4): three Serret-Frenet offsets
+(along-track, cross-track, normal) [m] on the trial timebase [s], in a plain-text file that a
+person can read and plot and that loads without pickle: the line ``# larc-ilc-profile``, YAML
+metadata behind ``# `` (:class:`ProfileMetadata`), then the CSV table
+``t_s,along_m,cross_m,normal_m``. Profiles are written atomically and never overwrite an
+existing file unless asked. The format in full: doc/guidance.md, section 2.
 """
 
 from __future__ import annotations
@@ -150,7 +140,7 @@ class FeedforwardProfile:
 def save_profile(path: str | Path, profile: FeedforwardProfile, *,
                  overwrite: bool = False) -> None:
     """
-    Write ``profile`` to ``path`` atomically (see the module docstring for the format).
+    Write ``profile`` to ``path`` atomically (the format: doc/guidance.md, section 2).
 
     Raises
     ------

@@ -1,18 +1,13 @@
 """
 ROS 2 node that publishes the desired trajectory: thin adapter over larc_guidance's cores.
 
-It publishes ``auv/reference`` at the control rate, with the trial time in
-``time_from_start``, and the whole route once as ``auv/path`` (TRANSIENT_LOCAL, for RViz
-and Foxglove). On sim time it follows ``/clock``: the reference of every clock value on the
-rate's grid, the first one included, goes out as soon as the clock reaches it, so a
-simulator in lockstep has the reference of each step without waiting for a timer. On the
-ROS clock (a vehicle) a timer publishes it. Without a ``trial_start`` the trial starts at
-the first tick at which ``auv/reference`` has ``start_after_subscribers`` matched
-subscriptions (a vehicle run: guidance and the recorder) and, with ``odometry_timeout``,
-the vehicle driver's first odometry has arrived (without it the node ends with an error).
-When the trial time passes the route's duration it logs that the route is complete and
-stops publishing; with ``exit_when_complete`` it then exits, which ends a trial that waits
-for it.
+It publishes ``auv/reference`` at ``rate`` with the trial time in ``time_from_start``, and
+the whole route once as ``auv/path`` (TRANSIENT_LOCAL). On sim time it answers every
+``/clock`` value on the rate's grid at once, so a simulator in lockstep never waits for a
+timer; on the ROS clock (a vehicle) a timer publishes. Without ``trial_start`` the trial
+starts once ``start_after_subscribers`` subscriptions match and, with ``odometry_timeout``,
+the driver's first odometry is in. Past the route's end it stops publishing and, with
+``exit_when_complete``, exits. Details: doc/guidance.md, section 3.
 """
 
 from __future__ import annotations
