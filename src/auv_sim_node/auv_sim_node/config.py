@@ -139,7 +139,7 @@ class SimConfig:
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParamValue]) -> SimConfig:
-        """Build from resolved parameter values (see :func:`larc_common.params`)."""
+        """Build from resolved parameter values (see :mod:`larc_common.params`)."""
         v: Mapping[str, Any] = values
         eta, nu = tuple(v['initial_eta']), tuple(v['initial_nu'])
         if len(eta) != 5 or len(nu) != 5:

@@ -1,33 +1,14 @@
 """
 Derivation of the vehicle coefficients from the seed's Table 2.
 
-The seed paper gives no hydrodynamic coefficients, only the hull: 396 x 300 x 122 mm, 4 kg,
-39.2 N buoyancy, neutrally buoyant. This module turns those numbers, plus a short list of
-stated assumptions (:class:`HullDescription`), into the complete coefficient set of
-:class:`~auv_sim_node.vehicle.VehicleParameters`, each by a textbook formula:
-
-* displaced volume ``V = B / (rho g)``; equivalent prolate spheroid of the hull length,
-  semi-axes ``a = L/2`` and ``b = sqrt(3 V / (4 pi a))``;
-* added mass and inertia from Lamb's k-factors of that spheroid (Fossen 2021, Handbook of
-  Marine Craft Hydrodynamics and Motion Control, 2nd ed., Sec. 8.4.2; Imlay 1961):
-  ``m11 = m + k1 m_f``, ``m22 = m33 = m + k2 m_f``, ``m55 = m66 = I_y + k' I_f``
-  with ``m_f = rho V`` and ``I = m (a^2 + b^2) / 5`` (uniform solid spheroid);
-* quadratic damping from drag coefficients: surge ``1/2 rho C_D pi b^2``; sway and heave
-  crossflow ``1/2 rho C_dc A`` on the ellipse inscribed in the side (L x 122 mm) and plan
-  (L x 300 mm) outlines of Table 2; pitch and yaw from the same strips,
-  ``1/2 rho C_dc h int |x|^3 sqrt(1 - (x/a)^2) dx = 1/2 rho C_dc (4/15) h a^4``;
-* linear damping: surge from a time constant, ``d_u = m11 / T_surge`` (Fossen's
-  PythonVehicleSimulator convention); sway, heave, pitch and yaw from the lift of the stern
-  planes linearised at the route speed ``U_0``, ``d_v = d_w = 1/2 rho U_0 S C_L_alpha`` and
-  ``d_q = d_r = d_v x_f^2``, with Helmbold's low-aspect-ratio lift slope
-  ``C_L_alpha = pi AR / (1 + sqrt(1 + (AR/2)^2))`` (the form Fossen's simulator uses);
-* hydrostatics ``W = m g``, ``z_G W - z_B B = W BG`` with the body origin at the centre of
-  buoyancy;
-* actuator limits: thrust = drag at the top speed, moments = stalled plane lift at ``U_0``
-  times the plane lever arm.
-
-Run ``python3 -m auv_sim_node.hydrodynamics`` to print the intermediate values and the YAML
-block kept in ``config/auv_sim.yaml``; a test keeps the two equal.
+The seed gives no hydrodynamic coefficients, only the hull: 396 x 300 x 122 mm, 4 kg, 39.2 N
+buoyancy. This module turns those numbers and the stated assumptions of
+:class:`HullDescription` into every coefficient of
+:class:`~auv_sim_node.vehicle.VehicleParameters` by textbook formulas: an equivalent prolate
+spheroid with Lamb's added-mass factors, axial and crossflow drag, stern-plane lift
+(Helmbold) and hydrostatics. Formulas, values and what they mean for control:
+doc/vehicle_parameters.md. Run ``python3 -m auv_sim_node.hydrodynamics`` to print them and
+the YAML block kept in ``config/auv_sim.yaml``; a test keeps the two equal.
 """
 
 from __future__ import annotations
@@ -43,33 +24,31 @@ class HullDescription:
     """
     Table 2 of the seed plus the assumptions of the derivation (SI units).
 
+    Why each assumption has its value: doc/vehicle_parameters.md, "Assumptions beyond Table 2".
+
     Attributes
     ----------
     mass, length, width, height, buoyancy
         Seed Table 2: 4 kg, 0.396 m, 0.300 m, 0.122 m, 39.2 N.
     water_density, gravity
-        Sea water 1025 kg/m^3 (net-cages are at sea), 9.81 m/s^2.
+        1025 kg/m^3 (sea water: net-cages are at sea), 9.81 m/s^2.
     bg
-        Vertical distance of the centre of gravity below the centre of buoyancy [m]: 10 mm,
-        about 2.5 % of the length, a usual ballast for a passively roll/pitch-stable hull.
+        Centre of gravity below the centre of buoyancy [m]: 10 mm of ballast.
     drag_coefficient
-        Axial drag coefficient on the frontal area pi b^2: 0.42, measured on the REMUS 100
-        torpedo AUV (Allen et al. 2000) and used for it in Fossen's PythonVehicleSimulator.
+        Axial drag coefficient on the frontal area pi b^2 [-]: 0.42, the REMUS 100 value.
     crossflow_drag_coefficient
-        1.2, Hoerner's 2-D crossflow drag coefficient of a circular section (the curve that
-        Fossen's ``crossFlowDrag`` interpolates gives 1.198).
+        2-D crossflow drag coefficient of a circular section [-]: Hoerner's 1.2.
     surge_time_constant
-        20 s, as in Fossen's PythonVehicleSimulator for its torpedo AUV.
+        ``T_surge`` of the linear surge damping ``d_u = m11 / T_surge`` [s]: 20 s.
     plane_chord, plane_lever_arm
-        Stern planes: 50 mm chord; their spanwise extent is what the 300 mm width leaves
-        beside the hull; the lever arm from the centre of gravity is 0.17 m (0.43 L).
-        A cruciform tail is assumed, the vertical pair the same size as the horizontal one.
+        Stern planes (cruciform, spanning what the width leaves beside the hull): 50 mm
+        chord, 0.17 m from the centre of gravity.
     plane_max_lift_coefficient
-        1.2, the stall lift coefficient of a low-Reynolds-number symmetric section.
+        Stall lift coefficient of the planes [-]: 1.2.
     design_speed
-        The route speed of the seed's side-wall helix, 9.7 m x 2 pi / 45 s = 1.354 m/s.
+        ``U_0`` [m/s]: the seed's helix, eq. (22), 9.7 m x 2 pi / 45 s = 1.354 m/s.
     top_speed
-        2.0 m/s, about 1.5 x the route speed: the speed the maximum thrust sustains.
+        The speed the maximum thrust sustains [m/s]: 2.0.
 
     """
 

@@ -1,20 +1,14 @@
 """
 ROS 2 node of the plant simulator: parameters, QoS, timers and messages around the cores.
 
-The node owns time. It publishes ``/clock``, ``auv/odometry`` (``odom_ned`` /
-``base_link_fsd``), ``auv/disturbance`` and the vehicle's TF for each state, and steps the
-plant by ``dt`` with the command it holds:
-
-- in lockstep (``lockstep: true``, what ``run_sil.sh`` runs) when the wrench command stamped
-  with the published state arrives, so the graph flies the embedded runner's loop as fast as
-  the nodes answer; a stack that stops answering ends the node with an error;
-- otherwise every ``dt / real_time_factor`` seconds of steady (wall) time, whether or not a
-  new command came, as a vehicle's loop runs.
-
-With ``publish_clock: false`` it stands in for a vehicle driver: no ``/clock``, and stamps
-on the ROS clock (wall time) from the trial's start. TF needs ``tf2_msgs``, which the
-Jazzy wheels from the Python package registry lack: without it the node says once that TF
-is off and publishes everything else.
+The node owns time: for each state it publishes ``/clock``, ``auv/odometry`` (``odom_ned`` /
+``base_link_fsd``), ``auv/disturbance`` and the vehicle's TF, then steps the plant by ``dt``
+with the command it holds: in lockstep (``lockstep: true``) once the command stamped with the
+published state arrives, ending with an error when the stack stops answering; otherwise every
+``dt / real_time_factor`` seconds of steady time, as a vehicle's loop runs. With
+``publish_clock: false`` it stands in for a vehicle driver (no ``/clock``, stamps on the ROS
+clock). TF needs ``tf2_msgs``, which the Jazzy wheels lack: the node then says once that TF
+is off. How a trial runs it: larc_bringup's doc/graph.md.
 """
 
 from __future__ import annotations

@@ -16,6 +16,8 @@ class VehicleParameters:
     """
     Rigid-body plus added inertia, damping, hydrostatics and actuator limits.
 
+    The seed's values are derived in :mod:`auv_sim_node.hydrodynamics`.
+
     Attributes
     ----------
     m11, m22, m33
@@ -23,9 +25,9 @@ class VehicleParameters:
     m55, m66
         Pitch and yaw inertia including added inertia [kg m^2].
     d_u, d_v, d_w, d_q, d_r
-        Linear damping coefficients, force = -d * velocity.
+        Linear damping, force = -d * velocity [kg/s; N m s for q, r].
     d_uu, d_vv, d_ww, d_qq, d_rr
-        Quadratic damping coefficients, force = -d * |velocity| * velocity.
+        Quadratic damping, force = -d * |velocity| * velocity [kg/m; N m s^2 for q, r].
     weight, buoyancy
         W = m g and B = rho g V [N].
     restoring_moment
