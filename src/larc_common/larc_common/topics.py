@@ -87,7 +87,7 @@ ATTITUDE_ERROR = TopicSpec('auv/guidance/attitude_error', 'geometry_msgs/msg/Vec
 """Attitude error against the path angles: y = theta_e, z = psi_e [rad], x = 0."""
 PARAMETER_ESTIMATES = TopicSpec('auv/controller/parameter_estimates',
                                 'std_msgs/msg/Float64MultiArray', CONTROL_QOS)
-"""Online estimates Theta_hat; layout.dim[0].label lists the parameter names."""
+"""ARC/RC estimates: Theta_hat, then h_hat; layout.dim[0].label lists their names."""
 DIAGNOSTICS = TopicSpec('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', CONTROL_QOS)
 
 TRIAL_TOPICS = (
