@@ -7,6 +7,7 @@ wheels from the Python package registry have no launch or ros2cli): start the pr
 the trial when the trajectory publisher reports the route complete; stop the nodes with
 SIGINT (then SIGTERM, then SIGKILL) and the recorder last; name every process that failed;
 and check that the bag reaches the route's end. No ROS import: it only manages processes.
+How the graph starts, steps and stops, and what a step costs: doc/graph.md.
 """
 
 from __future__ import annotations

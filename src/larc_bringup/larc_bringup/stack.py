@@ -4,12 +4,10 @@ The node graph of one trial: which processes, with which parameters, in which ro
 One plan serves both ways of starting the stack: ``run_sil.sh --backend ros`` starts each
 entry as an OS process (:mod:`larc_bringup.graph`), and ``larc_sil.launch.py`` turns the
 same entries into launch_ros nodes on a full Jazzy install, so the two cannot drift.
-ROS-free: it only names executables and parameters.
-
-Per-trial parameters go into a node-qualified parameter file (``/<node>:``) passed after
-the shipped one. A plain ``-p name:=value`` or a ``/**`` entry would not do: rcl lets a
-file's node section win over every wildcard entry, whatever the order, so the override
-would be silently lost.
+ROS-free: it only names executables and parameters. Per-trial parameters go into a
+node-qualified parameter file (``/<node>:``) after the shipped one: rcl lets a file's node
+section win over every ``-p name:=value`` and ``/**`` entry, whatever the order, so such an
+override would be silently lost. The plan, process by process: doc/graph.md.
 """
 
 from __future__ import annotations
