@@ -14,7 +14,8 @@ import time
 from ilc_learner.cli import learn
 from ilc_learner.trial import read_trial
 from ilc_learner.update import QFilter
-from larc_bringup.embedded import run_trial, TrialSettings
+from larc_bringup.lockstep_runner import run_trial
+from larc_bringup.trial_inputs import TrialSettings
 from rosbags.rosbag2 import Reader
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'

@@ -13,7 +13,8 @@ from ilc_learner.cli import learn
 from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import read_trial
 from ilc_learner.update import DEFAULT_GAIN, next_feedforward, QFilter
-from larc_bringup.embedded import run_trial, TrialSettings
+from larc_bringup.lockstep_runner import run_trial
+from larc_bringup.trial_inputs import TrialSettings
 from larc_common.params import load_parameters
 from larc_guidance.config import build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
 from larc_guidance.profile import FeedforwardProfile, load_profile, ProfileMetadata, save_profile

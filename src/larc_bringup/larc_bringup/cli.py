@@ -22,16 +22,11 @@ from ilc_learner.cli import learn, LearnError
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
-from larc_bringup.embedded import (
-    load_trial_inputs,
-    model_error_overrides,
-    run_trial,
-    TrialResult,
-    TrialSettings,
-)
 from larc_bringup.graph import GraphError, run_graph
+from larc_bringup.lockstep_runner import run_trial, TrialResult
 from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_bringup.stack import ODOMETRY_TIMEOUT_S, StackSettings
+from larc_bringup.trial_inputs import load_trial_inputs, model_error_overrides, TrialSettings
 from larc_common.files import OutputExistsError
 from larc_common.params import load_parameters, ParameterError
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE

@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from larc_bringup.embedded import as_received
+from larc_bringup.lockstep_runner import as_received
 from larc_common import conversions as cv
 from larc_common.bag import jazzy_typestore
 from larc_common.params import load_parameters

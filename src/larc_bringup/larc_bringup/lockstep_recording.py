@@ -1,0 +1,141 @@
+"""
+The bag of a lockstep trial: each step's messages as the graph's nodes publish them.
+
+Topics, message types, frames, stamps and offered QoS are the graph's, so nothing downstream
+of a bag can tell which executor wrote it. The per-step topics go through the byte-exact
+encoders of :mod:`larc_common.cdr`: building and serialising message objects would cost more
+than the simulation (figures in ``doc/embedded.md``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from larc_common import cdr, frames, topics
+from larc_common import conversions as cv
+from larc_common.bag import BagRecorder
+from larc_common.state import VehicleState, Wrench5
+from larc_dynamics_ctrl.controller import (
+    ControlOutput,
+    Decimator,
+    DiagnosticThrottle,
+    DynamicController,
+)
+from larc_dynamics_ctrl.messages import diagnostics_msg
+from larc_guidance.ffc_los import GuidanceOutput
+from larc_guidance.messages import path_msg, reference_fields
+from larc_guidance.trajectory import ReferenceSample, Trajectory
+
+RECORDED_TOPICS = topics.TRIAL_TOPICS
+"""What the runner records, as ``ros2 bag record`` of the graph's topics would."""
+
+
+def _diagonal(variances: tuple[float, ...]) -> tuple[float, ...]:
+    return tuple(variances[i] if i == j else 0.0 for i in range(6) for j in range(6))
+
+
+class LockstepRecorder:
+    """
+    Writes a lockstep trial into a rosbag2, one :meth:`record_step` per control step.
+
+    Creating it creates the bag and writes the static transforms and the route
+    (``/tf_static``, ``auv/path``), as the simulator and the trajectory publisher do at
+    start. The parameter estimates and diagnostics follow the controller node's publication
+    rules: decimated to ``estimates_period``; on every change and every
+    ``diagnostics_period`` [s].
+
+    Raises
+    ------
+    larc_common.files.OutputExistsError
+        If the bag exists and ``overwrite`` is false.
+
+    """
+
+    def __init__(self, path: Path, *, storage: str, overwrite: bool, trajectory: Trajectory,
+                 controller: DynamicController, estimates_period: float,
+                 diagnostics_period: float,
+                 noise_variances: tuple[tuple[float, ...], tuple[float, ...]]) -> None:
+        self.bag = BagRecorder(path, RECORDED_TOPICS, storage=storage, overwrite=overwrite)
+        try:
+            fsd, path_frame = topics.FRAME_BASE_LINK_FSD, topics.FRAME_PATH
+            self._controller = controller
+            self._clock = cdr.ClockEncoder()
+            self._odometry = cdr.OdometryEncoder(topics.FRAME_ODOM_NED, fsd)
+            self._wrench = cdr.StampedVectorsEncoder(fsd, 6)
+            self._twist = cdr.StampedVectorsEncoder(fsd, 6)
+            self._path_vector = cdr.StampedVectorsEncoder(path_frame, 3)
+            self._reference = cdr.ReferenceEncoder(topics.FRAME_ODOM_NED, fsd)
+            self._tf = cdr.TransformEncoder(topics.FRAME_ODOM, topics.FRAME_BASE_LINK)
+            names = controller.estimate_names
+            self._estimates = (cdr.Float64ArrayEncoder(','.join(names), len(names))
+                               if names else None)
+            self._estimates_gate = Decimator(estimates_period)
+            self._diagnostics_gate = DiagnosticThrottle(diagnostics_period)
+            pose_variance, twist_variance = noise_variances
+            self._pose_cov = _diagonal(pose_variance)
+            self._twist_cov = _diagonal(twist_variance)
+            self.bag.write(topics.TF_STATIC, self.bag.types.TFMessage(
+                transforms=cv.static_frame_transforms(self.bag.types)), 0)
+            self.bag.write(topics.PATH, path_msg(self.bag.types, 0.0, trajectory, 1.0), 0)
+        except BaseException:
+            self.bag.abort()
+            raise
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far."""
+        return self.bag.message_count
+
+    def record_step(self, t: float, measured: VehicleState, reference: ReferenceSample,
+                    guidance: GuidanceOutput, output: ControlOutput,
+                    disturbance: Wrench5) -> None:
+        """
+        Write the messages of the control step at ``t`` [s].
+
+        ``measured`` is the odometry published, ``reference`` the reference sample,
+        ``guidance`` and ``output`` the guidance and controller steps, ``disturbance`` the
+        applied ``tau_d`` [N, N m].
+        """
+        write = self.bag.write_raw
+        stamp = round(t * 1e9)
+        x, y, z, theta, psi = measured.eta
+        u, v, w, q, r = measured.nu
+        orientation = frames.euler_zyx_to_quaternion(0.0, theta, psi)
+        write(topics.CLOCK, self._clock.encode(t), stamp)
+        write(topics.ODOMETRY, self._odometry.encode(
+            t, (x, y, z), orientation, self._pose_cov, (u, v, w), (0.0, q, r), self._twist_cov),
+            stamp)
+        du, dv, dw, dq, dr = disturbance
+        write(topics.DISTURBANCE, self._wrench.encode(t, du, dv, dw, 0.0, dq, dr), stamp)
+        command = output.command
+        write(topics.WRENCH_COMMAND, self._wrench.encode(t, command.tau1, 0.0, 0.0, 0.0,
+                                                         command.tau2, command.tau3), stamp)
+        transform, velocity, acceleration = reference_fields(reference)
+        write(topics.REFERENCE, self._reference.encode(t, transform, velocity, acceleration,
+                                                       reference.t), stamp)
+        g = guidance
+        write(topics.VELOCITY_SETPOINT,
+              self._twist.encode(t, g.u_d, 0.0, 0.0, 0.0, g.q_d, g.r_d), stamp)
+        write(topics.ACCELERATION_SETPOINT,
+              self._twist.encode(t, g.du_d, 0.0, 0.0, 0.0, g.dq_d, g.dr_d), stamp)
+        write(topics.FEEDFORWARD, self._path_vector.encode(t, *g.feedforward), stamp)
+        write(topics.PATH_ERROR, self._path_vector.encode(t, *g.path_error), stamp)
+        write(topics.ATTITUDE_ERROR, self._path_vector.encode(t, 0.0, g.theta_e, g.psi_e),
+              stamp)
+        position, rotation = frames.pose_ned_fsd_to_enu_flu((x, y, z), orientation)
+        write(topics.TF, self._tf.encode(t, position, rotation), stamp)
+        controller = self._controller
+        if self._estimates is not None and self._estimates_gate.due(t):
+            write(topics.PARAMETER_ESTIMATES, self._estimates.encode(controller.estimates()),
+                  stamp)
+        if self._diagnostics_gate.due(t, output.level, output.message):
+            self.bag.write(topics.DIAGNOSTICS, diagnostics_msg(
+                self.bag.types, t, controller, output), stamp)
+
+    def close(self) -> Path:
+        """Finish the bag and return its directory."""
+        return self.bag.close()
+
+    def abort(self) -> None:
+        """Remove the partial bag."""
+        self.bag.abort()

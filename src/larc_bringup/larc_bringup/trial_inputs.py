@@ -1,0 +1,171 @@
+"""
+What one trial is asked to fly, and its inputs loaded and validated before anything runs.
+
+:func:`load_trial_inputs` reads the three ROS 2 parameter files and the profile as the nodes
+will, and refuses inputs the lockstep runner or the graph cannot fly; nothing is written
+before it returns.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+import math
+from pathlib import Path
+
+from auv_sim_node.config import NODE_NAME as SIM_NODE
+from auv_sim_node.config import SCHEMA as SIM_SCHEMA
+from auv_sim_node.config import SimConfig
+from larc_common.params import load_parameters, ParameterError, ParamValue
+from larc_dynamics_ctrl.config import CONTROLLER_TYPES, ControllerConfig
+from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
+from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
+from larc_guidance.config import (
+    build_gains,
+    build_trajectory,
+    GUIDANCE_NODE,
+    GUIDANCE_SCHEMA,
+    PUBLISHER_NODE,
+    PUBLISHER_SCHEMA,
+)
+from larc_guidance.ffc_los import GuidanceGains
+from larc_guidance.profile import FeedforwardProfile, load_profile
+from larc_guidance.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """
+    One trial of the embedded runner.
+
+    Attributes
+    ----------
+    controller_type
+        ``arc``, ``rc`` or ``pid`` (LARC is ``arc`` with a profile).
+    profile
+        ILC feedforward profile, or None.
+    bag
+        Bag directory to write, or None to record nothing.
+    sim_config, guidance_config, controller_config
+        ROS 2 parameter files; None uses each node's defaults (the seed scenario).
+    storage
+        ``mcap`` or ``sqlite3``.
+    overwrite
+        Replace an existing bag.
+    model_error
+        Parametric uncertainty: the controller's nominal hydrodynamic coefficients (RC's
+        model, ARC's initial estimate) are the configured ones times ``1 - model_error``,
+        while the simulated vehicle keeps its true values (the seed's Table 3 is "under
+        parametric uncertainty"; 0.3 is a 30 % underestimate).
+
+    """
+
+    controller_type: str = 'arc'
+    profile: Path | None = None
+    bag: Path | None = None
+    sim_config: Path | None = None
+    guidance_config: Path | None = None
+    controller_config: Path | None = None
+    storage: str = 'mcap'
+    overwrite: bool = False
+    model_error: float = 0.0
+
+
+@dataclass(frozen=True)
+class TrialInputs:
+    """
+    The validated inputs of one trial.
+
+    Attributes
+    ----------
+    sim
+        Simulator settings: step ``dt`` [s], vehicle, disturbance, odometry noise.
+    trajectory
+        The route; the trajectory publisher and guidance describe the same one.
+    gains
+        FFC-LOS guidance gains.
+    profile
+        ILC feedforward profile, or None.
+    controller
+        Controller settings of the trial's controller type, with the model error applied.
+
+    """
+
+    sim: SimConfig
+    trajectory: Trajectory
+    gains: GuidanceGains
+    profile: FeedforwardProfile | None
+    controller: ControllerConfig
+
+
+def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
+    """
+    Load and validate every parameter file and the profile of ``settings``.
+
+    Raises
+    ------
+    larc_common.params.ParameterError
+        For an unknown controller type, a bad parameter file, guidance and publisher
+        sections on different routes, a reference rate other than ``1 / dt``, or a model
+        error the controller's bounds do not allow.
+    larc_guidance.profile.ProfileError
+        For an unreadable profile.
+
+    """
+    if settings.controller_type not in CONTROLLER_TYPES:
+        raise ParameterError(f'controller type {settings.controller_type!r} is unknown; use '
+                             f'one of {CONTROLLER_TYPES}')
+    sim = SimConfig.from_values(load_parameters(SIM_SCHEMA, settings.sim_config, SIM_NODE))
+    guidance_values = load_parameters(GUIDANCE_SCHEMA, settings.guidance_config,
+                                      GUIDANCE_NODE)
+    publisher_values = load_parameters(PUBLISHER_SCHEMA, settings.guidance_config,
+                                       PUBLISHER_NODE)
+    trajectory = build_trajectory(publisher_values)
+    if build_trajectory(guidance_values).trajectory_id != trajectory.trajectory_id:
+        raise ParameterError('the trajectory publisher and guidance sections describe '
+                             'different routes; keep trajectory.* in the /** section')
+    rate = publisher_values['rate']
+    assert isinstance(rate, float)
+    if not math.isclose(1.0 / rate, sim.dt, rel_tol=1e-9):
+        raise ParameterError(f'the lockstep runner needs the reference rate ({rate} Hz) to '
+                             f'match the simulator step dt = {sim.dt} s')
+    profile = load_profile(settings.profile) if settings.profile is not None else None
+    controller_values = load_parameters(CONTROLLER_SCHEMA, settings.controller_config,
+                                        CONTROLLER_NODE)
+    controller = ControllerConfig.from_values({
+        **controller_values, **model_error_overrides(controller_values, settings.model_error),
+        'controller_type': settings.controller_type})
+    return TrialInputs(sim=sim, trajectory=trajectory, gains=build_gains(guidance_values),
+                       profile=profile, controller=controller)
+
+
+def model_error_overrides(controller_values: Mapping[str, ParamValue],
+                          model_error: float) -> dict[str, ParamValue]:
+    """
+    Return the controller's nominal coefficients times ``1 - model_error``, by name.
+
+    The parametric uncertainty of the seed's comparison: the controller's model is off
+    while the simulated vehicle is not. Empty for a model error of 0.
+
+    Raises
+    ------
+    larc_common.params.ParameterError
+        If ``model_error`` is outside [0, 1) or puts a nominal below its lower bound.
+
+    """
+    if not 0.0 <= model_error < 1.0:
+        raise ParameterError(f'model error {model_error!r} must be in [0, 1)')
+    scaled: dict[str, ParamValue] = {}
+    if not model_error:
+        return scaled
+    scale = 1.0 - model_error
+    for name, value in controller_values.items():
+        if name.startswith('model.') and name.endswith('.nominal'):
+            assert isinstance(value, float)
+            low = controller_values[name[:-len('nominal')] + 'min']
+            assert isinstance(low, float)
+            if value * scale < low:
+                raise ParameterError(f'model error {model_error} puts {name} '
+                                     f'({value * scale:.4g}) below its bound {low}')
+            scaled[name] = value * scale
+    return scaled

@@ -1,0 +1,51 @@
+"""The trial's inputs: typed, validated, and refused before anything runs."""
+
+from pathlib import Path
+
+from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
+from larc_common.params import load_parameters, ParameterError
+from larc_dynamics_ctrl.config import NODE_NAME, SCHEMA
+import pytest
+
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
+FILES = dict(sim_config=CONFIG / 'auv_sim.yaml', guidance_config=CONFIG / 'larc_guidance.yaml',
+             controller_config=CONFIG / 'larc_dynamics_ctrl.yaml')
+
+
+def test_inputs_carry_the_controller_type_and_the_model_error() -> None:
+    inputs = load_trial_inputs(TrialSettings(controller_type='rc', model_error=0.3, **FILES))
+    configured = load_parameters(SCHEMA, FILES['controller_config'], NODE_NAME)
+    assert inputs.controller.controller_type == 'rc'
+    c_u = configured['model.c_u.nominal']
+    assert isinstance(c_u, float)
+    assert inputs.controller.parameters.nominal[0] == c_u * (1.0 - 0.3)
+    assert inputs.sim.dt == 0.01
+    assert inputs.trajectory.duration == pytest.approx(600.0)
+    assert inputs.profile is None
+
+
+@pytest.mark.parametrize(('settings', 'message'), [
+    (dict(controller_type='lqr'), "controller type 'lqr' is unknown"),
+    (dict(model_error=0.6),
+     r'model error 0.6 puts model.c_u.nominal \(2.872\) below its bound 3.5894'),
+    (dict(model_error=1.0), r'model error 1.0 must be in \[0, 1\)'),
+])
+def test_bad_settings_are_refused(settings: dict[str, object], message: str) -> None:
+    with pytest.raises(ParameterError, match=message):
+        load_trial_inputs(TrialSettings(**{**FILES, **settings}))  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(('old', 'new', 'message'), [
+    ('rate: 100.0', 'rate: 50.0', r'reference rate \(50.0 Hz\) to match the simulator step'),
+    ('ffc_los_guidance:\n  ros__parameters:\n',
+     'ffc_los_guidance:\n  ros__parameters:\n    trajectory:\n      cage_radius: 8.0\n',
+     'describe different routes'),
+])
+def test_inconsistent_guidance_files_are_refused(tmp_path: Path, old: str, new: str,
+                                                 message: str) -> None:
+    text = FILES['guidance_config'].read_text()
+    assert old in text
+    guidance = tmp_path / 'larc_guidance.yaml'
+    guidance.write_text(text.replace(old, new))
+    with pytest.raises(ParameterError, match=message):
+        load_trial_inputs(TrialSettings(**{**FILES, 'guidance_config': guidance}))
