@@ -11,7 +11,7 @@ from pathlib import Path
 import tempfile
 import time
 
-from ilc_learner.cli import learn
+from ilc_learner.learning import learn
 from ilc_learner.trial import read_trial
 from ilc_learner.update import QFilter
 from larc_bringup.lockstep_runner import run_trial

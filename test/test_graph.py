@@ -12,7 +12,7 @@ import subprocess
 import sys
 import time
 
-from ilc_learner.cli import learn
+from ilc_learner.learning import learn
 from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter

@@ -9,7 +9,7 @@ loop: learning must shrink the error trial after trial.
 
 from pathlib import Path
 
-from ilc_learner.cli import learn
+from ilc_learner.learning import learn
 from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import read_trial
 from ilc_learner.update import DEFAULT_GAIN, next_feedforward, QFilter

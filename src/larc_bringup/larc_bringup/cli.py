@@ -18,7 +18,7 @@ import time
 from typing import Any
 
 from auv_sim_node.plant import PlantError
-from ilc_learner.cli import learn, LearnError
+from ilc_learner.learning import learn, LearnError
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter

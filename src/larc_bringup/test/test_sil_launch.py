@@ -24,7 +24,7 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(10 + os.getpid() % 90))
 # pytest is imported above for the skips, out of ament's import order: a bare noqa, since
 # ruff does not know flake8-import-order's I100.
 from ament_index_python.packages import get_package_share_directory  # noqa
-from ilc_learner.cli import learn  # noqa: E402
+from ilc_learner.learning import learn  # noqa: E402
 from ilc_learner.trial import read_trial  # noqa: E402
 from ilc_learner.update import DEFAULT_GAIN, QFilter  # noqa: E402
 import launch  # noqa: E402

@@ -1,0 +1,148 @@
+"""
+One learning iteration: a recorded trial in, the next ILC feedforward profile out (seed eq. (4)).
+
+:func:`learn` checks that the trial flew the configured route with the previous profile,
+computes the update (:func:`ilc_learner.update.next_feedforward`) and writes the profile with
+the trial's metrics. No ROS needed; ``learn`` (:mod:`ilc_learner.cli`) is its command line.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime, timezone
+from pathlib import Path
+
+from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
+from ilc_learner.trial import read_trial, Trial
+from ilc_learner.update import DEFAULT_LEAD_S, next_feedforward, QFilter
+from larc_common import topics
+from larc_common.files import OutputExistsError
+from larc_common.params import load_parameters
+from larc_guidance.config import build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
+from larc_guidance.profile import FeedforwardProfile, load_profile, ProfileMetadata, save_profile
+from larc_guidance.trajectory import Trajectory
+import numpy as np
+
+REFERENCE_TOLERANCE_M = 1e-3
+"""Largest distance [m] between the recorded reference and the route for the same route."""
+FEEDFORWARD_TOLERANCE_M = 1e-4
+"""Largest difference [m] between the recorded and the previous profile's feedforward."""
+
+
+class LearnError(ValueError):
+    """The inputs do not fit together; the message says what to change."""
+
+
+def check_trial(trial: Trial, trajectory: Trajectory, previous: FeedforwardProfile | None,
+                *, coverage_slack: float) -> None:
+    """
+    Refuse a trial that is too short, flew another route, or another feedforward.
+
+    ``coverage_slack`` [s] is how far from the route's start and end the trial may begin and
+    end.
+
+    Raises
+    ------
+    LearnError
+        With what to change (the guidance configuration, ``--previous``, a complete trial).
+
+    """
+    if trial.t[0] < 0.0 or trial.t[-1] > trajectory.duration:
+        outside = float(trial.t[0] if trial.t[0] < 0.0 else trial.t[-1])
+        raise LearnError(f'{trial.source}: {topics.REFERENCE.name} reaches trial time '
+                         f'{outside:.2f} s, outside the route [0, {trajectory.duration:.2f}] s '
+                         f'of trajectory {trajectory.trajectory_id}: learn with the guidance '
+                         'configuration the trial was flown with')
+    if trial.t[0] > coverage_slack or trial.t[-1] < trajectory.duration - coverage_slack:
+        raise LearnError(f'{trial.source} covers trial time {trial.t[0]:.2f}-'
+                         f'{trial.t[-1]:.2f} s, but the route lasts {trajectory.duration:.2f}'
+                         ' s; learn only from complete trials')
+    picks = np.linspace(0, trial.t.size - 1, 25).astype(int)
+    expected = np.array([trajectory.sample(float(trial.t[k])).position for k in picks])
+    deviation = float(np.max(np.abs(expected - trial.reference_position[picks])))
+    if deviation > REFERENCE_TOLERANCE_M:
+        raise LearnError(f'the reference in {trial.source} does not follow trajectory '
+                         f'{trajectory.trajectory_id} (up to {deviation:.3f} m apart): learn '
+                         'with the guidance configuration the trial was flown with')
+    if not trial.has_feedforward:
+        return
+    applied = (np.zeros_like(trial.feedforward) if previous is None else np.column_stack(
+        [np.interp(trial.t, previous.times, previous.offsets[:, k], left=0.0, right=0.0)
+         for k in range(3)]))
+    mismatch = float(np.max(np.abs(applied - trial.feedforward)))
+    if mismatch > FEEDFORWARD_TOLERANCE_M:
+        hint = ('pass the profile it was flown with as --previous' if previous is None
+                else 'the --previous profile is not the one this trial was flown with')
+        raise LearnError(f'{trial.source} was flown with a different feedforward (up to '
+                         f'{mismatch:.4f} m apart): {hint}')
+
+
+def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | None,
+          gain: float, q_filter: QFilter, dt: float, force: bool,
+          lead: float = DEFAULT_LEAD_S, window: tuple[float, float] = DEFAULT_WINDOW
+          ) -> tuple[FeedforwardProfile, dict[str, float]]:
+    """
+    Learn the next profile from ``bag``, write it to ``out`` and return it with its metrics.
+
+    Parameters
+    ----------
+    bag
+        The trial's rosbag2 directory.
+    out
+        Profile file to write.
+    force
+        Overwrite ``out`` if it exists.
+    previous_path
+        The profile the trial was flown with, or None for iteration 0.
+    config
+        Guidance parameter file the trial was flown with (the route); None: the seed's.
+    gain, q_filter, lead
+        Learning gain ``L_s``, Q-filter and phase lead [s] of eq. (4)
+        (:func:`ilc_learner.update.next_feedforward`).
+    dt
+        Time step of the profile grid [s].
+    window
+        Trial time [s] over which the recorded Table 3 metrics are computed.
+
+    Returns
+    -------
+    tuple
+        The profile written, and the metrics recorded in it by name (path MAE [m], and the
+        ``mae_*`` / ``mse_*`` of the window when the trial reaches it).
+
+    Raises
+    ------
+    larc_common.files.OutputExistsError
+        If ``out`` exists and ``force`` is false (checked first).
+    ilc_learner.trial.BagError, LearnError, larc_guidance.profile.ProfileError
+        For a bag, a trial or a previous profile that cannot be learned from.
+    larc_common.params.ParameterError
+        For a bad guidance parameter file.
+
+    """
+    if out.exists() and not force:
+        raise OutputExistsError(f'{out} exists; pass --force to overwrite it or choose '
+                                'another --out')
+    trajectory = build_trajectory(load_parameters(GUIDANCE_SCHEMA, config, GUIDANCE_NODE))
+    previous = None
+    if previous_path is not None:
+        previous = load_profile(previous_path)
+        previous.require_trajectory(trajectory.trajectory_id, source=str(previous_path))
+    trial = read_trial(bag, duration=trajectory.duration)
+    check_trial(trial, trajectory, previous, coverage_slack=max(0.05, 5.0 * dt))
+    metrics = trial_metrics(trial, window) if trial.t[-1] >= window[0] else {}
+    times, offsets = next_feedforward(trial, previous, duration=trajectory.duration,
+                                      gain=gain, q_filter=q_filter, dt=dt, lead=lead)
+    path_mae = np.mean(np.abs(trial.path_error), axis=0)
+    recorded = {'path_mae_along': float(path_mae[0]), 'path_mae_cross': float(path_mae[1]),
+                'path_mae_normal': float(path_mae[2])}
+    for kind in ('mae', 'mse'):
+        for name, value in metrics.get(kind, {}).items():
+            recorded[f'{kind}_{name}'] = value
+    profile = FeedforwardProfile(times, offsets, ProfileMetadata(
+        iteration=1 if previous is None else previous.metadata.iteration + 1,
+        trajectory_id=trajectory.trajectory_id, source_bag=str(bag), learning_gain=gain,
+        learning_lead=lead, q_filter=q_filter.describe(),
+        created=datetime.now(timezone.utc).isoformat(timespec='seconds'),
+        metrics=recorded))
+    save_profile(out, profile, overwrite=force)
+    return profile, recorded
