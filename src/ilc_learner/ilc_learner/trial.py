@@ -1,19 +1,9 @@
 """
 A recorded trial, read from a rosbag2 and aligned on the trial timebase.
 
-Works on bags from ``ros2 bag record`` on the vehicle (MCAP, the Jazzy default, or sqlite3)
-and on bags of the embedded runner alike: it needs ``auv/odometry`` and ``auv/reference``
-and uses ``auv/guidance/feedforward`` when present. Each odometry message is paired with the
-newest reference at or before its stamp, advanced to the stamp by the guidance node's own
-rule (:func:`~larc_guidance.trajectory.reference_for`), and the errors are computed with
-guidance's own functions (:func:`~larc_guidance.ffc_los.serret_frenet_error`,
-:func:`~larc_guidance.ffc_los.attitude_errors`).
-
-The trial is the span of ``auv/reference``: its trial time is the references'
-``time_from_start``, not the bag's clock. A recorder of the ROS graph keeps odometry from
-before the first reference (the stack starting up, or a vehicle on wall time) and after the
-last one (the trajectory publisher stops at the route's end); that odometry is not part of
-the trial and is left out (see :func:`read_trial` for the end of the route).
+Any Jazzy bag with ``auv/odometry`` and ``auv/reference`` (the vehicle's, the graph's, the
+embedded runner's); the feedforward when recorded. The pairing rules and why are in
+``doc/learner.md``.
 """
 
 from __future__ import annotations
@@ -102,16 +92,9 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
     """
     Read a trial from a bag directory.
 
-    Odometry before the first reference is not part of the trial and is left out. Inside
-    the trial, odometry without a reference within ``max_reference_age`` is not paired, and
-    a hole of more than ``max_gap`` in the paired odometry refuses the bag. The trajectory
-    publisher stops at the route's end, so its last reference may be up to a publishing step
-    short of it: odometry after the last reference is paired with it as guidance would pair
-    it, within ``max_reference_age`` of it and only up to trial time ``duration`` (the
-    route's end); later odometry is left out. Without ``duration`` the trial ends at the
-    last reference. Odometry messages with the same stamp (a simulator holding t = 0
-    republishes its initial state) count once: the last one recorded, the newest at that
-    stamp, which guidance paired with the reference.
+    Each odometry message is paired with the newest reference, advanced to its stamp as
+    guidance does; odometry before the first reference or past the route's end is left out,
+    and odometry repeated at one stamp counts once (the rules: ``doc/learner.md``).
 
     Parameters
     ----------
@@ -119,10 +102,8 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
         The rosbag2 directory (with its ``metadata.yaml``) that ``ros2 bag record`` or the
         embedded runner wrote.
     max_reference_age
-        Largest time between an odometry stamp and the newest reference [s] for a pair.
-        Beyond it guidance holds its setpoints back, or the recorder dropped references (a
-        ROS graph's recorder under load drops a few tenths of a second of messages now and
-        then), so the odometry there is left out.
+        Largest time between an odometry stamp and the newest reference [s] for a pair;
+        odometry beyond it is left out.
     max_gap
         Largest gap between paired odometry messages [s] before the bag is refused.
     duration
@@ -151,8 +132,7 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
             wanted = odom_c + ref_c + (ff_c or [])
             kinds = {c.id: c.msgtype for c in wanted}
             odom_type, ref_type = topics.ODOMETRY.msgtype, topics.REFERENCE.msgtype
-            # The fast CDR decoders: deserialising message objects would cost most of the
-            # learner's time on a full-rate 600 s bag.
+            # The fast CDR decoders: message objects would cost most of the time.
             for connection, _, data in reader.messages(connections=wanted):
                 msgtype = kinds[connection.id]
                 if msgtype == odom_type:
