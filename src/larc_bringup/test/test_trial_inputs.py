@@ -8,8 +8,8 @@ from larc_dynamics_ctrl.config import NODE_NAME, SCHEMA
 import pytest
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
-FILES = dict(sim_config=CONFIG / 'auv_sim.yaml', guidance_config=CONFIG / 'larc_guidance.yaml',
-             controller_config=CONFIG / 'larc_dynamics_ctrl.yaml')
+FILES = {'sim_config': CONFIG / 'auv_sim.yaml', 'guidance_config': CONFIG / 'larc_guidance.yaml',
+         'controller_config': CONFIG / 'larc_dynamics_ctrl.yaml'}
 
 
 def test_inputs_carry_the_controller_type_and_the_model_error() -> None:
@@ -25,10 +25,10 @@ def test_inputs_carry_the_controller_type_and_the_model_error() -> None:
 
 
 @pytest.mark.parametrize(('settings', 'message'), [
-    (dict(controller_type='lqr'), "controller type 'lqr' is unknown"),
-    (dict(model_error=0.6),
+    ({'controller_type': 'lqr'}, "controller type 'lqr' is unknown"),
+    ({'model_error': 0.6},
      r'model error 0.6 puts model.c_u.nominal \(2.872\) below its bound 3.5894'),
-    (dict(model_error=1.0), r'model error 1.0 must be in \[0, 1\)'),
+    ({'model_error': 1.0}, r'model error 1.0 must be in \[0, 1\)'),
 ])
 def test_bad_settings_are_refused(settings: dict[str, object], message: str) -> None:
     with pytest.raises(ParameterError, match=message):
