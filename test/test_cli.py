@@ -2,6 +2,7 @@
 
 import json
 from pathlib import Path
+import shutil
 
 from ilc_learner.trial import BagError
 from larc_bringup.cli import (
@@ -84,3 +85,19 @@ def test_bad_configuration_fails_cleanly(tmp_path: Path, short_configs, capsys) 
                        '--quiet']) == 1
     assert 'write 1.0' in capsys.readouterr().err
     assert not (tmp_path / 'b').exists()
+
+
+def test_a_route_the_vehicle_cannot_follow_fails_in_one_line(tmp_path: Path, short_configs,
+                                                             capsys) -> None:
+    config = tmp_path / 'tight'
+    shutil.copytree(short_configs['dir'], config)
+    guidance = config / 'larc_guidance.yaml'
+    text = guidance.read_text()
+    assert 'depth_span: 1.74' in text  # a 200 m descent in the 40 s helix: too steep
+    guidance.write_text(text.replace('depth_span: 1.74', 'depth_span: 200.0'))
+    assert trial_main(['--backend', 'embedded', '--out', str(tmp_path / 'k0'), '--config-dir',
+                       str(config), '--quiet']) == 1
+    err = capsys.readouterr().err
+    assert err.startswith('run_sil: ') and len(err.splitlines()) == 1
+    assert 'left the model domain' in err and 'pi/2' in err
+    assert not (tmp_path / 'k0').exists() and not list(tmp_path.glob('.k0*'))

@@ -21,10 +21,11 @@ from pathlib import Path
 import sys
 
 from auv_sim_node.config import build_plant, NODE_NAME, SCHEMA, SimConfig
-from auv_sim_node.plant import Plant, PlantError
+from auv_sim_node.plant import Plant
+from larc_common.errors import UserError
 from larc_common.files import OutputExistsError, write_atomically
 from larc_common.frames import wrap_to_pi
-from larc_common.params import load_parameters, ParameterError
+from larc_common.params import load_parameters
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
                                         'choose another --out')
         autopilot = DemoAutopilot()
         rows = run_demo(config, args.duration, args.yaw_rate, autopilot)
-    except (ParameterError, PlantError, OutputExistsError) as exc:
+    except UserError as exc:
         print(f'plant_demo: {exc}', file=sys.stderr)
         return 1
 

@@ -48,13 +48,14 @@ import math
 
 from auv_sim_node.disturbance import CompositeDisturbance
 from auv_sim_node.vehicle import VehicleParameters
+from larc_common.errors import UserError
 from larc_common.state import Eta, Nu, VehicleState, Wrench5
 
 _ZERO5: Wrench5 = (0.0, 0.0, 0.0, 0.0, 0.0)
 _MAX_PITCH = 0.5 * math.pi - 1e-3
 
 
-class PlantError(RuntimeError):
+class PlantError(UserError, RuntimeError):
     """The simulation left the model's domain (non-finite state or |pitch| near pi/2)."""
 
 

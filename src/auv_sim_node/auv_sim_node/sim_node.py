@@ -23,12 +23,10 @@ import time
 
 from auv_sim_node.command_hold import CommandHold
 from auv_sim_node.config import build_noise, build_plant, NODE_NAME, SCHEMA, SimConfig
-from auv_sim_node.plant import PlantError
-from auv_sim_node.stepping import Lockstep, LockstepTimeoutError
+from auv_sim_node.stepping import Lockstep
 from geometry_msgs.msg import WrenchStamped
 from larc_common import conversions as cv
 from larc_common import topics
-from larc_common.params import ParameterError
 from larc_common.rclpy_adapters import (
     declare_parameters,
     qos_profile,
@@ -187,8 +185,7 @@ def main(args: list[str] | None = None) -> None:
     Exits with status 1, after a one-line message, on a bad parameter, when the vehicle
     leaves the model's domain, or when the stack stops answering in lockstep.
     """
-    run_node(NODE_NAME, AuvSimNode, args=args,
-             errors=(ParameterError, PlantError, LockstepTimeoutError))
+    run_node(NODE_NAME, AuvSimNode, args=args)
 
 
 if __name__ == '__main__':

@@ -9,8 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from larc_common.errors import UserError
 
-class LockstepTimeoutError(RuntimeError):
+
+class LockstepTimeoutError(UserError, RuntimeError):
     """The stack did not connect, or did not answer a step, within its timeout."""
 
 

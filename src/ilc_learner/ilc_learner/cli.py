@@ -12,13 +12,9 @@ from pathlib import Path
 import sys
 import time
 
-from ilc_learner.learning import learn, LearnError
-from ilc_learner.trial import BagError
+from ilc_learner.learning import learn
 from ilc_learner.update import DEFAULT_GAIN, DEFAULT_LEAD_S, Q_FILTERS, QFilter
-from larc_common.files import OutputExistsError
-from larc_common.params import ParameterError
-from larc_guidance.profile import ProfileError
-from larc_guidance.trajectory import TrajectoryError
+from larc_common.errors import UserError
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -69,8 +65,7 @@ def main(argv: list[str] | None = None) -> int:
                                  config=args.config, gain=args.gain,
                                  q_filter=QFilter(args.q_filter), dt=args.dt,
                                  force=args.force, lead=args.lead)
-    except (BagError, LearnError, ProfileError, ParameterError, TrajectoryError,
-            OutputExistsError) as exc:
+    except UserError as exc:
         print(f'learn: {exc}', file=sys.stderr)
         return 1
     print(f'learned iteration {profile.metadata.iteration} from {args.bag} in '

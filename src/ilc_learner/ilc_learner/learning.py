@@ -15,6 +15,7 @@ from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import read_trial, Trial
 from ilc_learner.update import DEFAULT_LEAD_S, next_feedforward, QFilter
 from larc_common import topics
+from larc_common.errors import UserError
 from larc_common.files import OutputExistsError
 from larc_common.params import load_parameters
 from larc_guidance.config import build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
@@ -28,7 +29,7 @@ FEEDFORWARD_TOLERANCE_M = 1e-4
 """Largest difference [m] between the recorded and the previous profile's feedforward."""
 
 
-class LearnError(ValueError):
+class LearnError(UserError, ValueError):
     """The inputs do not fit together; the message says what to change."""
 
 

@@ -15,6 +15,7 @@ from typing import Any
 
 from larc_common import cdr, topics
 from larc_common import conversions as cv
+from larc_common.errors import UserError
 from larc_common.state import VehicleState
 from larc_guidance.ffc_los import attitude_errors, serret_frenet_error
 from larc_guidance.messages import sample_from_reference_fields
@@ -23,7 +24,7 @@ import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
 
 
-class BagError(ValueError):
+class BagError(UserError, ValueError):
     """A bag cannot serve as a trial record; the message says what was found."""
 
 

@@ -17,8 +17,7 @@ import sys
 import time
 from typing import Any
 
-from auv_sim_node.plant import PlantError
-from ilc_learner.learning import learn, LearnError
+from ilc_learner.learning import learn
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
@@ -27,15 +26,13 @@ from larc_bringup.lockstep_runner import run_trial, TrialResult
 from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_bringup.stack import ODOMETRY_TIMEOUT_S, StackSettings
 from larc_bringup.trial_inputs import load_trial_inputs, model_error_overrides, TrialSettings
+from larc_common.errors import UserError
 from larc_common.files import OutputExistsError
-from larc_common.params import load_parameters, ParameterError
+from larc_common.params import load_parameters
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
 from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
-from larc_guidance.profile import ProfileError
 
-USER_ERRORS = (BagError, LearnError, ProfileError, ParameterError, OutputExistsError,
-               PlantError, GraphError)
 CONTROLLER_CHOICES = ('larc', 'arc', 'rc', 'pid')
 
 
@@ -215,7 +212,7 @@ def trial_main(argv: list[str] | None = None) -> int:
                              'vehicle driver)')
         print(_fly(args, backend, args.controller.upper(), args.controller, args.profile,
                    args.out, vehicle=args.vehicle, driver_timeout=args.driver_timeout))
-    except USER_ERRORS as exc:
+    except UserError as exc:
         print(f'run_sil: {exc}', file=sys.stderr)
         return 1
     print(f'wrote {args.out}')
@@ -267,7 +264,7 @@ def campaign_main(argv: list[str] | None = None) -> int:
             learn(bag, next_profile, previous_path=profile, config=guidance_config,
                   gain=args.gain, q_filter=QFilter(args.q_filter), dt=0.01, force=args.force)
             profile = next_profile
-    except USER_ERRORS as exc:
+    except UserError as exc:
         print(f'campaign: {exc}', file=sys.stderr)
         return 1
     print('\nk  total MAE  total MSE')
@@ -339,7 +336,7 @@ def compare_main(argv: list[str] | None = None) -> int:
         document, trials = table3(bags, out, window)
         written = write_table3(document, out, overwrite=args.force)
         written += write_figures(trials, bags, out, overwrite=args.force, window=window)
-    except USER_ERRORS as exc:
+    except UserError as exc:
         print(f'compare: {exc}', file=sys.stderr)
         return 1
     _print_table(document)

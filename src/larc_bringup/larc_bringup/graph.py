@@ -31,6 +31,7 @@ from larc_bringup.stack import (
     plan_stack,
     StackSettings,
 )
+from larc_common.errors import UserError
 from larc_common.files import OutputExistsError
 import yaml
 
@@ -40,7 +41,7 @@ _RECORDER_STOP_WAITS_S = (30.0, 5.0)  # closing a long trial's bag takes a while
 _DRAIN_S = 0.3  # lets the recorder take the last messages in flight before it stops
 
 
-class GraphError(RuntimeError):
+class GraphError(UserError, RuntimeError):
     """The trial in the graph failed; the message names each failed process and its log."""
 
 

@@ -22,6 +22,7 @@ import math
 from typing import Any
 
 from larc_common import frames
+from larc_common.errors import UserError
 from larc_common.state import Eta, Nu, VehicleState, Wrench5, WrenchCommand
 from larc_common.topics import FRAME_BASE_LINK, FRAME_BASE_LINK_FSD, FRAME_ODOM, FRAME_ODOM_NED
 import numpy as np
@@ -29,7 +30,7 @@ import numpy as np
 _NS_PER_S = 1_000_000_000
 
 
-class FrameError(ValueError):
+class FrameError(UserError, ValueError):
     """A message is expressed in a frame this stack cannot interpret."""
 
 

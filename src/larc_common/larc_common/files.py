@@ -7,8 +7,10 @@ import os
 from pathlib import Path
 import tempfile
 
+from larc_common.errors import UserError
 
-class OutputExistsError(FileExistsError):
+
+class OutputExistsError(UserError, FileExistsError):
     """The output exists and overwriting it was not asked for."""
 
 

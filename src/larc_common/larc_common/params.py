@@ -19,12 +19,13 @@ from pathlib import Path
 import re
 from typing import Any, Union
 
+from larc_common.errors import UserError
 import yaml
 
 ParamValue = Union[bool, int, float, str, tuple[float, ...], tuple[int, ...], tuple[str, ...]]
 
 
-class ParameterError(ValueError):
+class ParameterError(UserError, ValueError):
     """A parameter file or value is invalid; the message says which and how to fix it."""
 
 

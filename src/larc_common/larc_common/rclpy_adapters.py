@@ -13,6 +13,7 @@ import math
 import sys
 from typing import Any
 
+from larc_common.errors import UserError
 from larc_common.params import ParameterError, ParamSpec, ParamValue
 from larc_common.topics import QosSpec
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -93,16 +94,15 @@ def qos_profile(spec: QosSpec) -> QoSProfile:
 
 
 def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None = None,
-             errors: tuple[type[Exception], ...] = (ParameterError,),
              until: Callable[[Any], bool] | None = None) -> None:
     """
     Run a node the Jazzy way until shutdown (or until ``until(node)`` holds).
 
     SIGINT and SIGTERM end it with status 0: rclpy's handlers shut the context down, and a
     wait set the executor was building at that instant fails with ``RCLError``, which is
-    the same shutdown seen a moment early. An exception of ``errors`` (a bad parameter, a
-    broken input file) ends the process with a one-line message and exit status 1 instead
-    of a traceback.
+    the same shutdown seen a moment early. A :class:`~larc_common.errors.UserError` (a bad
+    parameter, a broken input file) ends the process with a one-line message and exit
+    status 1 instead of a traceback.
     """
     rclpy.init(args=args)
     node = None
@@ -123,7 +123,7 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
     except _rclpy.RCLError:
         if rclpy.ok():
             raise
-    except errors as exc:
+    except UserError as exc:
         failure = exc
     finally:
         if node is not None:

@@ -20,7 +20,6 @@ from typing import Any
 from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
 from larc_common import conversions as cv
 from larc_common import topics
-from larc_common.params import ParameterError
 from larc_common.rclpy_adapters import (
     convert_or_warn,
     declare_parameters,
@@ -31,7 +30,7 @@ from larc_common.rclpy_adapters import (
 from larc_guidance.config import build_gains, build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
 from larc_guidance.ffc_los import FfcLosGuidance
 from larc_guidance.messages import sample_from_reference_msg
-from larc_guidance.profile import load_profile, ProfileError
+from larc_guidance.profile import load_profile
 from larc_guidance.trajectory import reference_for, ReferenceSample
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -123,7 +122,7 @@ class GuidanceNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     """Run guidance until shutdown; exit 1 on a bad parameter or profile."""
-    run_node(GUIDANCE_NODE, GuidanceNode, args=args, errors=(ParameterError, ProfileError))
+    run_node(GUIDANCE_NODE, GuidanceNode, args=args)
 
 
 if __name__ == '__main__':

@@ -27,6 +27,7 @@ import io
 from pathlib import Path
 from typing import Any
 
+from larc_common.errors import UserError
 from larc_common.files import write_atomically
 import numpy as np
 import yaml
@@ -36,7 +37,7 @@ FORMAT_VERSION = 1
 COLUMNS = ('t_s', 'along_m', 'cross_m', 'normal_m')
 
 
-class ProfileError(ValueError):
+class ProfileError(UserError, ValueError):
     """A profile file is unreadable, corrupt, or made for another trajectory."""
 
 

@@ -27,12 +27,13 @@ import math
 from pathlib import Path
 from typing import Protocol
 
+from larc_common.errors import UserError
 import numpy as np
 
 Vector3 = tuple[float, float, float]
 
 
-class TrajectoryError(ValueError):
+class TrajectoryError(UserError, ValueError):
     """A trajectory definition or a route file is unusable; the message says why."""
 
 

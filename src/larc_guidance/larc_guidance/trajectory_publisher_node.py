@@ -19,11 +19,10 @@ from __future__ import annotations
 
 from larc_common import conversions as cv
 from larc_common import topics
-from larc_common.params import ParameterError
 from larc_common.rclpy_adapters import declare_parameters, qos_profile, run_node
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
 from larc_guidance.messages import path_msg, reference_msg
-from larc_guidance.trial_clock import OdometryTimeoutError, OdometryWait, TrialClock
+from larc_guidance.trial_clock import OdometryWait, TrialClock
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -120,7 +119,6 @@ class TrajectoryPublisherNode(Node):
 def main(args: list[str] | None = None) -> None:
     """Run the trajectory publisher until shutdown (or the route's end, if asked to exit)."""
     run_node(PUBLISHER_NODE, TrajectoryPublisherNode, args=args,
-             errors=(ParameterError, OdometryTimeoutError),
              until=lambda node: bool(node.complete))
 
 

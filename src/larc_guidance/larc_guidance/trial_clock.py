@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from larc_common.errors import UserError
+
 _END_SLACK_S = 1e-6  # a stamp a rounding error past the end still gets the last sample
 
 
@@ -47,7 +49,7 @@ class TrialClock:
         return min(t, self.duration)
 
 
-class OdometryTimeoutError(RuntimeError):
+class OdometryTimeoutError(UserError, RuntimeError):
     """The vehicle driver's odometry did not come before the trial could start."""
 
 
