@@ -101,3 +101,11 @@ def test_a_route_the_vehicle_cannot_follow_fails_in_one_line(tmp_path: Path, sho
     assert err.startswith('run_sil: ') and len(err.splitlines()) == 1
     assert 'left the model domain' in err and 'pi/2' in err
     assert not (tmp_path / 'k0').exists() and not list(tmp_path.glob('.k0*'))
+
+
+def test_progress_in_a_log_is_one_line_per_tenth_of_the_route(tmp_path: Path, short_configs,
+                                                               capsys) -> None:
+    assert trial_main(['--backend', 'embedded', '--controller', 'pid', '--out',
+                       str(tmp_path / 'pid'), '--config-dir', str(short_configs['dir'])]) == 0
+    assert capsys.readouterr().err.splitlines() == [
+        f'  PID: {6.0 * n:6.1f} / 60.0 s ({10 * n:3d} %)' for n in range(1, 11)]

@@ -8,7 +8,6 @@ are thin wrappers around these.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 import os
 from pathlib import Path
@@ -23,6 +22,7 @@ from ilc_learner.trial import BagError, read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.graph import GraphError, run_graph
 from larc_bringup.lockstep_runner import run_trial, TrialResult
+from larc_bringup.progress import TrialProgress
 from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_bringup.stack import ODOMETRY_TIMEOUT_S, StackSettings
 from larc_bringup.trial_inputs import load_trial_inputs, model_error_overrides, TrialSettings
@@ -78,12 +78,6 @@ def _settings(args: argparse.Namespace, controller: str, profile: Path | None,
         overwrite=args.force, model_error=args.model_error)
 
 
-def _progress(label: str) -> Callable[[float, float], None]:
-    def show(t: float, duration: float) -> None:
-        print(f'  {label}: {t:6.1f} / {duration:.1f} s', file=sys.stderr, flush=True)
-    return show
-
-
 def _summary(label: str, result: TrialResult) -> str:
     return (f'{label}: {result.simulated_s:.0f} s simulated in {result.wall_s:.2f} s '
             f'({result.real_time_factor:.0f}x real time, recording {result.record_s:.2f} s, '
@@ -92,9 +86,12 @@ def _summary(label: str, result: TrialResult) -> str:
 
 
 def _run(args: argparse.Namespace, label: str, controller: str, profile: Path | None,
-         bag: Path) -> TrialResult:
-    return run_trial(_settings(args, controller, profile, bag),
-                     progress=None if args.quiet else _progress(label))
+         bag: Path, in_place: bool | None) -> TrialResult:
+    settings = _settings(args, controller, profile, bag)
+    if args.quiet:
+        return run_trial(settings)
+    with TrialProgress(label, sys.stderr, in_place=in_place) as progress:
+        return run_trial(settings, progress=progress)
 
 
 def check_trial_complete(bag: Path, guidance_config: Path) -> float:
@@ -157,10 +154,10 @@ def _resolve_backend(args: argparse.Namespace, prog: str) -> str:
 
 def _fly(args: argparse.Namespace, backend: str, label: str, controller: str,
          profile: Path | None, bag: Path, *, vehicle: bool = False,
-         driver_timeout: float = ODOMETRY_TIMEOUT_S) -> str:
+         driver_timeout: float = ODOMETRY_TIMEOUT_S, in_place: bool | None = None) -> str:
     """Fly one trial with ``backend`` and return its summary line."""
     if backend == 'embedded':
-        return _summary(label, _run(args, label, controller, profile, bag))
+        return _summary(label, _run(args, label, controller, profile, bag, in_place))
     config: Path = args.config_dir
     # The ROS-free loader checks every file as the nodes will, before anything starts.
     load_trial_inputs(_settings(args, controller, profile, None))
@@ -276,7 +273,8 @@ def campaign_main(argv: list[str] | None = None) -> int:
 
 def _parallel_trial(job: tuple[argparse.Namespace, str, str, Path | None, Path]) -> str:
     args, label, controller, profile, bag = job
-    return _fly(args, 'embedded', label, controller, profile, bag)
+    # Trials in parallel share the terminal: one line each would overwrite the others'.
+    return _fly(args, 'embedded', label, controller, profile, bag, in_place=False)
 
 
 def compare_main(argv: list[str] | None = None) -> int:

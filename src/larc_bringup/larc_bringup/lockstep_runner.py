@@ -72,7 +72,7 @@ def run_trial(settings: TrialSettings,
     """
     Fly one trial and return what it produced.
 
-    ``progress(t, duration)`` is called every 10 s of simulated time [s].
+    ``progress(t, duration)`` [s] is called at every 1 % of the route's steps and at its end.
 
     Raises
     ------
@@ -103,7 +103,7 @@ def run_trial(settings: TrialSettings,
             trajectory=trajectory, controller=controller,
             estimates_period=inputs.controller.estimates_period,
             diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances)
-    next_progress = 10.0
+    report_every = max(1, steps // 100)
     try:
         for k in range(steps + 1):
             t = plant.t
@@ -121,8 +121,7 @@ def run_trial(settings: TrialSettings,
                 t_rec = time.perf_counter()
                 recorder.record_step(t, measured, reference, g, out, plant.disturbance_at(t))
                 record_s += time.perf_counter() - t_rec
-            if progress is not None and t >= next_progress:
-                next_progress += 10.0
+            if progress is not None and k and (k % report_every == 0 or k == steps):
                 progress(t, trajectory.duration)
             if k < steps:
                 command = out.command
