@@ -2,7 +2,8 @@
 Command lines of the software-in-the-loop stack.
 
 One trial, a learning campaign and the seed's comparison; the shell scripts in ``scripts/``
-are thin wrappers around these.
+are thin wrappers around these. Each returns its exit status: 0, or 1 after a one-line
+message for a :class:`~larc_common.errors.UserError` (argparse exits 2 on bad options).
 """
 
 from __future__ import annotations
