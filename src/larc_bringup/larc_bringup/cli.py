@@ -2,13 +2,13 @@
 Command lines of the software-in-the-loop stack.
 
 One trial, a learning campaign and the seed's comparison; the shell scripts in ``scripts/``
-are thin wrappers around these.
+are thin wrappers around these. Each returns its exit status: 0, or 1 after a one-line
+message for a :class:`~larc_common.errors.UserError` (argparse exits 2 on bad options).
 """
 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 import os
 from pathlib import Path
@@ -17,30 +17,23 @@ import sys
 import time
 from typing import Any
 
-from auv_sim_node.plant import PlantError
-from ilc_learner.cli import learn, LearnError
+from ilc_learner.learning import learn
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
-from larc_bringup.embedded import (
-    load_trial_inputs,
-    model_error_overrides,
-    run_trial,
-    TrialResult,
-    TrialSettings,
-)
 from larc_bringup.graph import GraphError, run_graph
+from larc_bringup.lockstep_runner import run_trial, TrialResult
+from larc_bringup.progress import TrialProgress
 from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_bringup.stack import ODOMETRY_TIMEOUT_S, StackSettings
+from larc_bringup.trial_inputs import load_trial_inputs, model_error_overrides, TrialSettings
+from larc_common.errors import UserError
 from larc_common.files import OutputExistsError
-from larc_common.params import load_parameters, ParameterError
+from larc_common.params import load_parameters
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
 from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
-from larc_guidance.profile import ProfileError
 
-USER_ERRORS = (BagError, LearnError, ProfileError, ParameterError, OutputExistsError,
-               PlantError, GraphError)
 CONTROLLER_CHOICES = ('larc', 'arc', 'rc', 'pid')
 
 
@@ -86,12 +79,6 @@ def _settings(args: argparse.Namespace, controller: str, profile: Path | None,
         overwrite=args.force, model_error=args.model_error)
 
 
-def _progress(label: str) -> Callable[[float, float], None]:
-    def show(t: float, duration: float) -> None:
-        print(f'  {label}: {t:6.1f} / {duration:.1f} s', file=sys.stderr, flush=True)
-    return show
-
-
 def _summary(label: str, result: TrialResult) -> str:
     return (f'{label}: {result.simulated_s:.0f} s simulated in {result.wall_s:.2f} s '
             f'({result.real_time_factor:.0f}x real time, recording {result.record_s:.2f} s, '
@@ -100,9 +87,12 @@ def _summary(label: str, result: TrialResult) -> str:
 
 
 def _run(args: argparse.Namespace, label: str, controller: str, profile: Path | None,
-         bag: Path) -> TrialResult:
-    return run_trial(_settings(args, controller, profile, bag),
-                     progress=None if args.quiet else _progress(label))
+         bag: Path, in_place: bool | None) -> TrialResult:
+    settings = _settings(args, controller, profile, bag)
+    if args.quiet:
+        return run_trial(settings)
+    with TrialProgress(label, sys.stderr, in_place=in_place) as progress:
+        return run_trial(settings, progress=progress)
 
 
 def check_trial_complete(bag: Path, guidance_config: Path) -> float:
@@ -165,10 +155,10 @@ def _resolve_backend(args: argparse.Namespace, prog: str) -> str:
 
 def _fly(args: argparse.Namespace, backend: str, label: str, controller: str,
          profile: Path | None, bag: Path, *, vehicle: bool = False,
-         driver_timeout: float = ODOMETRY_TIMEOUT_S) -> str:
+         driver_timeout: float = ODOMETRY_TIMEOUT_S, in_place: bool | None = None) -> str:
     """Fly one trial with ``backend`` and return its summary line."""
     if backend == 'embedded':
-        return _summary(label, _run(args, label, controller, profile, bag))
+        return _summary(label, _run(args, label, controller, profile, bag, in_place))
     config: Path = args.config_dir
     # The ROS-free loader checks every file as the nodes will, before anything starts.
     load_trial_inputs(_settings(args, controller, profile, None))
@@ -220,7 +210,7 @@ def trial_main(argv: list[str] | None = None) -> int:
                              'vehicle driver)')
         print(_fly(args, backend, args.controller.upper(), args.controller, args.profile,
                    args.out, vehicle=args.vehicle, driver_timeout=args.driver_timeout))
-    except USER_ERRORS as exc:
+    except UserError as exc:
         print(f'run_sil: {exc}', file=sys.stderr)
         return 1
     print(f'wrote {args.out}')
@@ -272,7 +262,7 @@ def campaign_main(argv: list[str] | None = None) -> int:
             learn(bag, next_profile, previous_path=profile, config=guidance_config,
                   gain=args.gain, q_filter=QFilter(args.q_filter), dt=0.01, force=args.force)
             profile = next_profile
-    except USER_ERRORS as exc:
+    except UserError as exc:
         print(f'campaign: {exc}', file=sys.stderr)
         return 1
     print('\nk  total MAE  total MSE')
@@ -284,7 +274,8 @@ def campaign_main(argv: list[str] | None = None) -> int:
 
 def _parallel_trial(job: tuple[argparse.Namespace, str, str, Path | None, Path]) -> str:
     args, label, controller, profile, bag = job
-    return _fly(args, 'embedded', label, controller, profile, bag)
+    # Trials in parallel share the terminal: one line each would overwrite the others'.
+    return _fly(args, 'embedded', label, controller, profile, bag, in_place=False)
 
 
 def compare_main(argv: list[str] | None = None) -> int:
@@ -344,7 +335,7 @@ def compare_main(argv: list[str] | None = None) -> int:
         document, trials = table3(bags, out, window)
         written = write_table3(document, out, overwrite=args.force)
         written += write_figures(trials, bags, out, overwrite=args.force, window=window)
-    except USER_ERRORS as exc:
+    except UserError as exc:
         print(f'compare: {exc}', file=sys.stderr)
         return 1
     _print_table(document)
