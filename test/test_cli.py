@@ -15,6 +15,7 @@ from larc_bringup.cli import (
 import pytest
 
 
+@pytest.mark.slow
 def test_compare_writes_table3_figures_and_bags(tmp_path: Path, short_configs,
                                                 capsys) -> None:
     out = tmp_path / 'cmp'
@@ -46,6 +47,7 @@ def test_compare_writes_table3_figures_and_bags(tmp_path: Path, short_configs,
     assert (out / 'table3.json').read_text() == before
 
 
+@pytest.mark.slow
 def test_trial_and_campaign(tmp_path: Path, short_configs, capsys) -> None:
     config = ['--config-dir', str(short_configs['dir']), '--quiet', '--window', '0', '60']
     with pytest.raises(SystemExit):

@@ -20,6 +20,8 @@ from larc_bringup.cli import compare_main
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
+
 pytest.importorskip('rclpy', reason='the node graph needs rclpy: run scripts/setup.sh')
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -12,6 +12,9 @@ from pathlib import Path
 
 from larc_bringup.cli import compare_main
 from larc_bringup.report import reduction
+import pytest
+
+pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
 
 SEED_MAE_CUT, SEED_MSE_CUT = 34.2, 55.6
 

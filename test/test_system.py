@@ -22,6 +22,8 @@ import pytest
 from rosbags.rosbag2 import Reader
 import yaml
 
+pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
+
 WINDOW = (0.0, 60.0)
 
 

@@ -8,6 +8,7 @@ from auv_sim_node.demo import main
 import pytest
 
 
+@pytest.mark.slow
 def test_demo_writes_trajectory_and_figure_and_reports_terminal_speed(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / 'demo'
@@ -22,6 +23,7 @@ def test_demo_writes_trajectory_and_figure_and_reports_terminal_speed(
     assert (out / 'plant_demo.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
 
 
+@pytest.mark.slow
 def test_demo_refuses_to_overwrite_and_rejects_bad_input(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / 'demo'

@@ -17,6 +17,8 @@ from larc_common import topics
 from larc_common.state import WrenchCommand
 import pytest
 
+pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
+
 rclpy = pytest.importorskip(
     'rclpy', reason='the node graph needs rclpy and the Jazzy message packages: run '
     'scripts/setup.sh')

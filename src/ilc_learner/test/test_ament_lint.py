@@ -11,6 +11,7 @@ REASON = 'ament linters come with ROS 2 (ros-jazzy-ament-lint-auto); run on a Ja
 
 @pytest.mark.flake8
 @pytest.mark.linter
+@pytest.mark.slow
 def test_flake8():
     main_with_errors = pytest.importorskip('ament_flake8.main', reason=REASON).main_with_errors
     rc, errors = main_with_errors(argv=[str(PACKAGE)])

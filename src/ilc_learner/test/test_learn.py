@@ -47,6 +47,7 @@ def test_first_iteration_learns_the_gain_times_the_error(tmp_path: Path, config_
     assert profile.times[-1] == pytest.approx(SHORT.duration)
 
 
+@pytest.mark.slow
 def test_second_iteration_adds_to_the_previous_profile(tmp_path: Path,
                                                        config_file: Path, bags) -> None:
     first, second = tmp_path / 'k1.csv', tmp_path / 'k2.csv'

@@ -14,6 +14,8 @@ from larc_common.state import VehicleState
 from larc_dynamics_ctrl.config import NODE_NAME, SCHEMA
 import pytest
 
+pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
+
 rclpy = pytest.importorskip(
     'rclpy', reason='the node graph needs rclpy and the Jazzy message packages: run '
     'scripts/setup.sh')

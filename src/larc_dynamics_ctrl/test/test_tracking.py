@@ -12,6 +12,8 @@ from larc_dynamics_ctrl.controller import WARN
 from larc_dynamics_ctrl.laws import RobustSettings
 import pytest
 
+pytestmark = pytest.mark.slow  # closed-loop runs of many seconds
+
 
 def test_arc_tracks_better_than_rc_with_a_30_percent_model_error(flights) -> None:
     # Without disturbance, RC's error is the model error over the feedback stiffness (see

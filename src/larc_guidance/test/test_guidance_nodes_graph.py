@@ -22,6 +22,8 @@ from larc_guidance.config import (
 from larc_guidance.messages import reference_msg
 import pytest
 
+pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
+
 rclpy = pytest.importorskip(
     'rclpy', reason='the node graph needs rclpy and the Jazzy message packages: run '
     'scripts/setup.sh')
