@@ -58,5 +58,29 @@ for pkg in "${packages[@]}"; do
 done
 # No build isolation: the pinned setuptools of the venv builds the packages, as colcon does.
 "${pip[@]}" install --no-deps --no-build-isolation "${editable[@]}" 2> >(quiet_mirrors)
+# A console script that moved to another package (larc_recorder, from larc_bringup to
+# larc_recording) is deleted by its old owner's uninstall when pip installs the new owner
+# first: reinstall the packages whose console scripts are missing.
+mapfile -t missing < <("$venv/bin/python" - "${packages[@]}" <<'PY'
+from importlib import metadata
+from pathlib import Path
+import sys
+
+bindir = Path(sys.executable).parent
+for package in sys.argv[1:]:
+    scripts = metadata.distribution(Path(package).name).entry_points.select(
+        group='console_scripts')
+    if any(not (bindir / script.name).is_file() for script in scripts):
+        print(package)
+PY
+)
+if [[ ${#missing[@]} -gt 0 ]]; then
+  reinstall=()
+  for pkg in "${missing[@]}"; do
+    reinstall+=(-e "$pkg")
+  done
+  "${pip[@]}" install --no-deps --no-build-isolation --force-reinstall "${reinstall[@]}" \
+    2> >(quiet_mirrors)
+fi
 echo "$fingerprint" > "$stamp"
 echo "setup.sh: $venv ready ($(basename "$requirements"), ${#packages[@]} packages)"

@@ -41,7 +41,7 @@ step 'colcon build of ros2_ws'
 # What `ros2 run` and `ros2 launch` need: executables in lib/<package>, shared files.
 for executable in auv_sim_node/auv_sim_node larc_guidance/trajectory_publisher \
     larc_guidance/ffc_los_guidance larc_dynamics_ctrl/larc_controller ilc_learner/learn \
-    larc_bringup/larc_compare larc_bringup/larc_recorder; do
+    larc_bringup/larc_compare larc_recording/larc_recorder; do
   test -x "ros2_ws/install/${executable%%/*}/lib/$executable" \
     || { echo "colcon install lacks lib/$executable" >&2; exit 1; }
 done

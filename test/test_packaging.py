@@ -15,7 +15,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = sorted(p.parent for p in (ROOT / 'src').glob('*/package.xml'))
 EXPECTED = {'auv_sim_node', 'ilc_learner', 'larc_bringup', 'larc_common', 'larc_dynamics_ctrl',
-            'larc_guidance'}
+            'larc_guidance', 'larc_recording'}
 
 
 def test_the_workspace_has_the_expected_packages_and_links_to_src() -> None:

@@ -12,6 +12,8 @@
 
   <exec_depend>larc_common</exec_depend>
   <exec_depend>larc_guidance</exec_depend>
+  <!-- The fast CDR decoders of the recorded topics. -->
+  <exec_depend>larc_recording</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

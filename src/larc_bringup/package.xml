@@ -18,19 +18,18 @@
   <exec_depend>larc_guidance</exec_depend>
   <exec_depend>larc_dynamics_ctrl</exec_depend>
   <exec_depend>ilc_learner</exec_depend>
+  <!-- The embedded runner's bag writer and CDR encoders; larc_recorder of the graph. -->
+  <exec_depend>larc_recording</exec_depend>
   <!-- static_transform_publisher of a vehicle trial (left out, visibly, where absent). -->
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- larc_recorder: rclpy and the message packages of the trial topics it subscribes to. -->
+  <!-- The trial commands pick the graph backend when rclpy imports. -->
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>nav_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>trajectory_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>tf2_msgs</exec_depend>
   <test_depend>launch_testing</test_depend>
+  <!-- test_sim_launch.py talks to the launched simulator. -->
+  <test_depend>geometry_msgs</test_depend>
+  <test_depend>nav_msgs</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

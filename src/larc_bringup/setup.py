@@ -27,7 +27,6 @@ setup(
             'larc_trial = larc_bringup.cli:trial_main',
             'larc_campaign = larc_bringup.cli:campaign_main',
             'larc_compare = larc_bringup.cli:compare_main',
-            'larc_recorder = larc_bringup.recorder_node:main',
         ],
     },
 )

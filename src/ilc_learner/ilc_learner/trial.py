@@ -23,12 +23,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from larc_common import cdr, topics
 from larc_common import conversions as cv
+from larc_common import topics
 from larc_common.state import VehicleState
 from larc_guidance.ffc_los import attitude_errors, serret_frenet_error
 from larc_guidance.messages import sample_from_reference_fields
 from larc_guidance.trajectory import reference_for, ReferenceSample
+from larc_recording import cdr
 import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
 

@@ -4,10 +4,10 @@ from pathlib import Path
 
 from larc_common import conversions as cv
 from larc_common import topics
-from larc_common.bag import BagRecorder
 from larc_common.state import VehicleState
 from larc_guidance.messages import reference_msg
 from larc_guidance.trajectory import frenet_rotation, NetCageSpiral
+from larc_recording.bag import BagRecorder
 import numpy as np
 import pytest
 

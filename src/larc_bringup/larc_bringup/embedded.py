@@ -25,9 +25,8 @@ from typing import Any
 from auv_sim_node.config import build_noise, build_plant, SimConfig
 from auv_sim_node.config import NODE_NAME as SIM_NODE
 from auv_sim_node.config import SCHEMA as SIM_SCHEMA
-from larc_common import cdr, frames, topics
 from larc_common import conversions as cv
-from larc_common.bag import BagRecorder
+from larc_common import frames, topics
 from larc_common.params import load_parameters, ParameterError, ParamValue
 from larc_common.state import VehicleState
 from larc_dynamics_ctrl.config import build_controller, CONTROLLER_TYPES
@@ -47,6 +46,8 @@ from larc_guidance.ffc_los import FfcLosGuidance
 from larc_guidance.messages import path_msg, reference_fields, sample_from_reference_fields
 from larc_guidance.profile import load_profile
 from larc_guidance.trajectory import ReferenceSample, Trajectory
+from larc_recording import cdr
+from larc_recording.bag import BagRecorder
 
 _NS_PER_S = 1_000_000_000
 RECORDED_TOPICS = topics.TRIAL_TOPICS

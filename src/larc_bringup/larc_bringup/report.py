@@ -14,8 +14,8 @@ from typing import Any
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
 from ilc_learner.trial import BagError, read_trial, Trial
 from larc_common import topics
-from larc_common.bag import jazzy_typestore
 from larc_common.files import write_atomically
+from larc_recording.bag import jazzy_typestore
 import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
 

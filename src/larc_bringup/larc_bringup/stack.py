@@ -180,7 +180,7 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
         unpublished.add(topics.PARAMETER_ESTIMATES.name)
     connect_first = tuple(spec.name for spec in topics.TRIAL_TOPICS
                           if spec.name not in unpublished)
-    processes.append(NodeProcess('larc_recorder', 'larc_bringup', 'larc_recorder',
+    processes.append(NodeProcess('larc_recorder', 'larc_recording', 'larc_recorder',
                                  overrides={**common, 'output': str(settings.bag),
                                             'storage': settings.storage,
                                             'subscribe_last': (gate_topic,),

@@ -4,11 +4,11 @@ from pathlib import Path
 
 from larc_bringup.embedded import as_received
 from larc_common import conversions as cv
-from larc_common.bag import jazzy_typestore
 from larc_common.params import load_parameters
 from larc_common.state import VehicleState
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
 from larc_guidance.messages import reference_msg, sample_from_reference_msg
+from larc_recording.bag import jazzy_typestore
 import pytest
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'

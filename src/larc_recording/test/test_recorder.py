@@ -21,7 +21,12 @@ import threading
 import time
 from typing import Any
 
-from larc_bringup.recording import (
+from larc_common import topics
+from larc_common.files import OutputExistsError
+from larc_common.params import ParameterError, resolve_parameters
+from larc_common.state import VehicleState, WrenchCommand
+from larc_recording.bag import jazzy_typestore
+from larc_recording.recording import (
     ConnectionWatch,
     message_class_path,
     plan_recording,
@@ -29,11 +34,6 @@ from larc_bringup.recording import (
     Recording,
     SCHEMA,
 )
-from larc_common import topics
-from larc_common.bag import jazzy_typestore
-from larc_common.files import OutputExistsError
-from larc_common.params import ParameterError, resolve_parameters
-from larc_common.state import VehicleState, WrenchCommand
 import pytest
 from rosbags.rosbag2 import Reader
 
@@ -148,7 +148,7 @@ def ros() -> Iterator[tuple[Any, int]]:
     from rclpy.context import Context
 
     if not RECORDER.is_file():
-        pytest.fail(f'{RECORDER} is missing: pip install -e src/larc_bringup')
+        pytest.fail(f'{RECORDER} is missing: pip install -e src/larc_recording')
     domain = random.randint(100, 200)
     context = Context()
     rclpy.init(context=context, domain_id=domain)
@@ -350,8 +350,8 @@ def test_sigterm_closes_the_bag_with_sim_time_stamps(ros: tuple[Any, int],
 
 def test_a_publisher_that_goes_on_does_not_hold_the_stop_open(ros: tuple[Any, int],
                                                               tmp_path: Path) -> None:
-    from larc_bringup.recorder_node import DRAIN_LIMIT_S
     from larc_common import conversions as cv
+    from larc_recording.recorder_node import DRAIN_LIMIT_S
 
     node, domain = ros
     types = cv.message_types_from_rclpy()

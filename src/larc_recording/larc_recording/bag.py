@@ -207,7 +207,7 @@ class BagRecorder:
         self.message_count += 1
 
     def write_raw(self, topic: TopicSpec, data: bytes, timestamp_ns: int) -> None:
-        """Record already serialised CDR ``data`` (see :mod:`larc_common.cdr`)."""
+        """Record already serialised CDR ``data`` (see :mod:`larc_recording.cdr`)."""
         self._writer.write(self._connections[topic.name], timestamp_ns, data)
         self.message_count += 1
 

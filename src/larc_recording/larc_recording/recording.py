@@ -1,10 +1,10 @@
 """
 The recorder of the ROS graph without ROS: which topics it records, its bag and its report.
 
-``larc_recorder`` (:mod:`larc_bringup.recorder_node`) stands in for ``ros2 bag record``, which
+``larc_recorder`` (:mod:`larc_recording.recorder_node`) stands in for ``ros2 bag record``, which
 the ROS 2 Jazzy wheels do not provide. It records the topics of
 :data:`larc_common.topics.TRIAL_TOPICS` into the same rosbag2 as the embedded runner (through
-:class:`larc_common.bag.BagRecorder`: MCAP or sqlite3, bag format 9, complete or absent), so
+:class:`larc_recording.bag.BagRecorder`: MCAP or sqlite3, bag format 9, complete or absent), so
 nothing downstream of a bag can tell which executor produced it.
 
 A topic whose message package cannot be imported here is not recorded, and the recorder
@@ -18,10 +18,10 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from larc_common.bag import BagRecorder, STORAGES
 from larc_common.files import OutputExistsError
 from larc_common.params import ParameterError, ParamSpec, ParamValue
 from larc_common.topics import absolute_name, TopicSpec
+from larc_recording.bag import BagRecorder, STORAGES
 
 NODE_NAME = 'larc_recorder'
 
@@ -55,9 +55,9 @@ class RecorderConfig:
     output
         The bag directory to create.
     storage
-        A key of :data:`larc_common.bag.STORAGES` (``'mcap'`` or ``'sqlite3'``).
+        A key of :data:`larc_recording.bag.STORAGES` (``'mcap'`` or ``'sqlite3'``).
     namespace
-        Prefix of the relative topic names, as :class:`~larc_common.bag.BagRecorder` takes.
+        Prefix of the relative topic names, as :class:`~larc_recording.bag.BagRecorder` takes.
     subscribe_last
         Contract names of the topics to subscribe to last.
     connect_first
@@ -207,7 +207,7 @@ class ConnectionWatch:
 
 class Recording:
     """
-    A :class:`~larc_common.bag.BagRecorder` of serialized messages that counts per topic.
+    A :class:`~larc_recording.bag.BagRecorder` of serialized messages that counts per topic.
 
     Parameters
     ----------
@@ -216,7 +216,7 @@ class Recording:
     topics
         The topics to record.
     storage, namespace
-        As :class:`~larc_common.bag.BagRecorder` takes them.
+        As :class:`~larc_recording.bag.BagRecorder` takes them.
 
     Raises
     ------

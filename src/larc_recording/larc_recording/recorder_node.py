@@ -2,7 +2,7 @@
 ROS 2 node ``larc_recorder``: records the trial topics into a rosbag2, as ``ros2 bag record``.
 
 The ROS 2 Jazzy wheels have no rosbag2, so this node records :data:`TRIAL_TOPICS` with the
-embedded runner's writer (:mod:`larc_bringup.recording`): same topics, types, offered QoS and
+embedded runner's writer (:mod:`larc_recording.recording`): same topics, types, offered QoS and
 bag layout. Messages are taken serialized (``raw=True``: no deserialization) with the
 contract's QoS and stamped with their receive time on the node's clock, which is the
 simulation time under ``use_sim_time:=true`` (as ``ros2 bag record --use-sim-time``; 0 until
@@ -27,7 +27,11 @@ import sys
 import time
 from typing import Any
 
-from larc_bringup.recording import (
+from larc_common.files import OutputExistsError
+from larc_common.params import ParameterError
+from larc_common.rclpy_adapters import declare_parameters, qos_profile
+from larc_common.topics import absolute_name, TopicSpec, TRIAL_TOPICS
+from larc_recording.recording import (
     ConnectionWatch,
     message_class_path,
     NODE_NAME,
@@ -36,10 +40,6 @@ from larc_bringup.recording import (
     Recording,
     SCHEMA,
 )
-from larc_common.files import OutputExistsError
-from larc_common.params import ParameterError
-from larc_common.rclpy_adapters import declare_parameters, qos_profile
-from larc_common.topics import absolute_name, TopicSpec, TRIAL_TOPICS
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor

@@ -1,8 +1,8 @@
 """The fast CDR encoders produce exactly the bytes of the rosbags serialiser (ROS 2 Jazzy)."""
 
-from larc_common import cdr
 from larc_common import conversions as cv
 from larc_common.state import VehicleState
+from larc_recording import cdr
 import numpy as np
 import pytest
 from rosbags.typesys import get_typestore, Stores

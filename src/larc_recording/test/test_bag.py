@@ -4,9 +4,9 @@ from pathlib import Path
 
 from larc_common import conversions as cv
 from larc_common import topics
-from larc_common.bag import BagRecorder
 from larc_common.files import OutputExistsError
 from larc_common.state import VehicleState
+from larc_recording.bag import BagRecorder
 import pytest
 from rosbags.rosbag2 import Reader
 import yaml
@@ -77,7 +77,7 @@ def test_existing_bag_is_kept_and_failed_recording_leaves_nothing(tmp_path: Path
 def test_packed_mcap_storage_writes_what_the_stock_writer_writes(tmp_path: Path) -> None:
     # Several chunks (1 MiB each), three channels, payloads of varying length and a
     # timestamp that goes back: the packed writer must give the stock file byte for byte.
-    from larc_common.bag import _FastMcapStorage, _Writer, jazzy_typestore
+    from larc_recording.bag import _FastMcapStorage, _Writer, jazzy_typestore
     from rosbags.rosbag2 import StoragePlugin, Writer
 
     typestore = jazzy_typestore()
