@@ -2,33 +2,27 @@
 Recording rosbag2 bags from the ROS-free executors, with the topics of the ROS graph.
 
 :class:`BagRecorder` writes the topics of the contract (``larc_common.topics``) with their
-message types and offered QoS into a rosbag2 directory (MCAP, the Jazzy default, or
-sqlite3; bag format version 9, as Jazzy's ``ros2 bag record`` writes it). The bag is written
-into a hidden sibling directory and renamed into place when it is closed, so a bag path holds
-a complete bag or nothing; a failure removes the partial bag.
-
-MCAP records go through :class:`_FastMcapStorage`, a subclass of rosbags' MCAP storage
-writer that builds each message record with one ``struct`` pack instead of a ``BytesIO`` and
-five small writes, and each chunk's message index in one pack. Its output is byte for byte
-the stock writer's (``test_bag.py`` compares the files); a 600 s trial's 666 000 messages
-take about 1 us each instead of 2.7 us (``benchmarks/bench_trial.py``).
+message types and offered QoS into a rosbag2 directory as Jazzy's ``ros2 bag record`` does:
+MCAP (the Jazzy default) or sqlite3, bag format version 9, Jazzy's ``metadata.yaml``. The bag
+is written in a hidden sibling directory and renamed into place when it is closed, so a bag
+path holds a complete bag or nothing. Layout and speed: ``doc/recording.md``.
 """
 
 from __future__ import annotations
 
-from collections import defaultdict
-from collections.abc import Mapping, Sequence
-from io import BytesIO
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 import shutil
-import struct
-from types import MappingProxyType, TracebackType
-from typing import Any
+from types import TracebackType
+from typing import Any, BinaryIO, Final, Protocol
 import uuid
 
 from larc_common.conversions import message_types_from_typestore, MessageTypes
 from larc_common.files import OutputExistsError
 from larc_common.topics import absolute_name, QosSpec, TopicSpec
+from larc_recording.mcap_writer import PackedMcapWriter
+from mcap.writer import LIBRARY_IDENTIFIER
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -38,102 +32,20 @@ from rosbags.interfaces import (
     QosTime,
 )
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.rosbag2.enums import CompressionMode
-from rosbags.rosbag2.storage_mcap import McapWriter, PendingChunk
 from rosbags.typesys import get_typestore, Stores
+import yaml
 
-STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
-_CHUNK_LIMIT = 2**20  # bytes of records before a chunk is closed, as rosbags does
-# MCAP Message record (opcode 0x05): opcode, record length, channel id, sequence, log time,
-# publish time; the payload follows.
-_MESSAGE = struct.Struct('<BQHIQQ')
-_MESSAGE_FIELDS = 22  # the record length without the payload
-# MCAP Message Index record (opcode 0x07) header: opcode, record length, channel id, length
-# of the (log time, offset) array.
-_INDEX = struct.Struct('<BQHI')
-_ZERO_TIME = QosTime(sec=0, nsec=0)
-_INFINITE = QosTime(sec=9223372036, nsec=854775807)  # rmw's "infinite" duration
-
-
-class _FastMcapStorage(McapWriter):
-    """rosbags' MCAP storage writer with the per-message work packed (see the module doc)."""
-
-    def write(self, connection: Any, timestamp: int, data: bytes | memoryview) -> None:
-        """Append one message record to the open chunk (as the stock ``write`` does)."""
-        if timestamp < self.message_start_time:
-            self.message_start_time = timestamp
-        if timestamp > self.message_end_time:
-            self.message_end_time = timestamp
-        cid = connection.id
-        self.channel_stats[cid] += 1
-        chunk = self.chunk
-        if timestamp < chunk.message_start_time:
-            chunk.message_start_time = timestamp
-        if timestamp > chunk.message_end_time:
-            chunk.message_end_time = timestamp
-        bio = chunk.bio
-        offset = bio.tell()
-        chunk.msgs[cid].append((timestamp, offset))
-        bio.write(_MESSAGE.pack(0x05, _MESSAGE_FIELDS + len(data), cid, 0, timestamp,
-                                timestamp))
-        bio.write(data)
-        if offset + 1 + 8 + _MESSAGE_FIELDS + len(data) > _CHUNK_LIMIT:
-            self.close_chunk()
-
-    def close_chunk(self) -> None:
-        """Write the open chunk, its message indexes and its chunk index entry."""
-        chunk = self.chunk
-        size = chunk.bio.tell()
-        compressed = self.compressor(chunk.bio.getvalue())
-        name = self.compression.encode()
-        start, end = chunk.message_start_time, chunk.message_end_time
-        out = self.bio
-        chunk_start = out.tell()
-        # Chunk record (0x06): times, uncompressed size, CRC (0: none), compression, records.
-        out.write(struct.pack(f'<BQQQQII{len(name)}sQ', 0x06, 40 + len(name) + len(compressed),
-                              start, end, size, 0, len(name), name, len(compressed)))
-        out.write(compressed)
-        chunk_end = out.tell()
-        offsets = []
-        for cid, msgs in chunk.msgs.items():
-            offsets.append((cid, out.tell()))
-            flat = [value for entry in msgs for value in entry]
-            out.write(_INDEX.pack(0x07, 6 + 8 * len(flat), cid, 8 * len(flat)))
-            out.write(struct.pack(f'<{len(flat)}Q', *flat))
-        # Chunk Index record body (0x08, written in the summary by the stock close()).
-        entry = BytesIO()
-        entry.write(struct.pack('<QQQQI', start, end, chunk_start, chunk_end - chunk_start,
-                                10 * len(offsets)))
-        for cid, offset in offsets:
-            entry.write(struct.pack('<HQ', cid, offset))
-        entry.write(struct.pack(f'<QI{len(name)}sQQ', out.tell() - chunk_end, len(name), name,
-                                len(compressed), size))
-        self.chunks.append(entry)
-        self.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
-
-
-class _Writer(Writer):
-    """rosbags' rosbag2 writer with the packed MCAP storage and a leaner ``write``."""
-
-    STORAGE_PLUGINS: Mapping[StoragePlugin, Any] = MappingProxyType(
-        {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _FastMcapStorage})
-
-    def write(self, connection: Any, timestamp: int, data: bytes | memoryview) -> None:
-        """
-        Write as the stock ``write`` does, without its per-message connection search.
-
-        :class:`BagRecorder` passes only connections it added; compressed bags take the
-        stock path.
-        """
-        if self.compression_mode is not CompressionMode.NONE or self.storage is None:
-            super().write(connection, timestamp, data)
-            return
-        self.storage.write(connection, timestamp, data)
-        self.counts[connection.id] += 1
-        if timestamp < self.min_timestamp:
-            self.min_timestamp = timestamp
-        if timestamp > self.max_timestamp:
-            self.max_timestamp = timestamp
+STORAGES = ('mcap', 'sqlite3')
+"""The storage plugins a bag can be written with."""
+ROS_DISTRO = 'jazzy'
+BAG_VERSION: Final = 9
+"""rosbag2 bag format version (Jazzy's)."""
+CHUNK_SIZE = 2**20
+"""Bytes of records in an MCAP chunk before it is written."""
+LIBRARY = f'larc_recording; {LIBRARY_IDENTIFIER}'
+"""The MCAP header's library field."""
+_NO_MESSAGE_START = 2**63 - 1  # rosbag2's starting time of a bag without messages [ns]
+_INFINITE = {'sec': 9223372036, 'nsec': 854775807}  # rmw's "infinite" duration
 
 
 def jazzy_typestore() -> Any:
@@ -141,15 +53,170 @@ def jazzy_typestore() -> Any:
     return get_typestore(Stores.ROS2_JAZZY)
 
 
-def offered_qos(spec: QosSpec) -> Qos:
-    """Return the rosbag2 QoS record of a contract QoS (what a publisher would offer)."""
-    return Qos(history=QosHistory.KEEP_LAST, depth=spec.depth,
-               reliability=QosReliability.RELIABLE if spec.reliable
-               else QosReliability.BEST_EFFORT,
-               durability=QosDurability.TRANSIENT_LOCAL if spec.transient_local
-               else QosDurability.VOLATILE,
-               deadline=_INFINITE, lifespan=_INFINITE, liveliness=QosLiveliness.AUTOMATIC,
-               liveliness_lease_duration=_INFINITE, avoid_ros_namespace_conventions=False)
+def offered_qos_profile(spec: QosSpec) -> dict[str, Any]:
+    """Return what a publisher with the contract QoS offers, in Jazzy's metadata layout."""
+    return {'history': 'keep_last', 'depth': spec.depth,
+            'reliability': 'reliable' if spec.reliable else 'best_effort',
+            'durability': 'transient_local' if spec.transient_local else 'volatile',
+            'deadline': dict(_INFINITE), 'lifespan': dict(_INFINITE),
+            'liveliness': 'automatic', 'liveliness_lease_duration': dict(_INFINITE),
+            'avoid_ros_namespace_conventions': False}
+
+
+def _dump(document: object) -> str:
+    return yaml.safe_dump(document, sort_keys=False, default_flow_style=False, width=4096)
+
+
+@dataclass(frozen=True)
+class _Topic:
+    """A topic of the bag as its metadata names it."""
+
+    name: str
+    msgtype: str
+    qos: dict[str, Any]
+    type_hash: str
+
+
+class _Storage(Protocol):
+    """The data file of a bag; channel ids count the bag's topics from 1."""
+
+    path: Path
+    message_counts: dict[int, int]
+    """Messages per channel id (channels without messages may be absent)."""
+
+    @property
+    def message_start_time(self) -> int:
+        """Return the earliest timestamp written [ns] (meaningless before a message)."""
+
+    @property
+    def message_end_time(self) -> int:
+        """Return the latest timestamp written [ns]."""
+
+    def add_message(self, channel_id: int, log_time: int, data: bytes,
+                    publish_time: int) -> None: ...
+
+    def close(self) -> None: ...
+
+    def abort(self) -> None: ...
+
+
+class _McapStorage:
+    """The MCAP file of a bag, laid out as rosbag2's MCAP plugin writes it."""
+
+    def __init__(self, path: Path, topics: Sequence[_Topic], typestore: Any) -> None:
+        self.path = path
+        self._file: BinaryIO = path.open('xb')
+        try:
+            self._writer = PackedMcapWriter(self._file, chunk_size=CHUNK_SIZE)
+            self._writer.start(profile='ros2', library=LIBRARY)
+            schemas: dict[str, int] = {}
+            for topic in topics:
+                if topic.msgtype not in schemas:
+                    msgdef, _ = typestore.generate_msgdef(topic.msgtype, ros_version=2)
+                    schemas[topic.msgtype] = self._writer.register_schema(
+                        topic.msgtype, 'ros2msg', msgdef.encode())
+                self._writer.register_channel(
+                    topic.name, 'cdr', schemas[topic.msgtype],
+                    {'offered_qos_profiles': _dump([topic.qos]).strip(),
+                     'topic_type_hash': topic.type_hash})
+        except BaseException:
+            self._file.close()
+            raise
+        self.add_message = self._writer.add_message
+        self.message_counts = self._writer.message_counts
+
+    @property
+    def message_start_time(self) -> int:
+        return self._writer.message_start_time
+
+    @property
+    def message_end_time(self) -> int:
+        return self._writer.message_end_time
+
+    def close(self) -> None:
+        self._writer.add_metadata('rosbag2', {'ROS_DISTRO': ROS_DISTRO})
+        self._writer.finish()
+        self._file.close()
+
+    def abort(self) -> None:
+        self._file.close()
+
+
+def _rosbags_qos(profile: dict[str, Any]) -> Qos:
+    def time(value: dict[str, int]) -> QosTime:
+        return QosTime(sec=value['sec'], nsec=value['nsec'])
+
+    return Qos(history=QosHistory[profile['history'].upper()], depth=profile['depth'],
+               reliability=QosReliability[profile['reliability'].upper()],
+               durability=QosDurability[profile['durability'].upper()],
+               deadline=time(profile['deadline']), lifespan=time(profile['lifespan']),
+               liveliness=QosLiveliness[profile['liveliness'].upper()],
+               liveliness_lease_duration=time(profile['liveliness_lease_duration']),
+               avoid_ros_namespace_conventions=profile['avoid_ros_namespace_conventions'])
+
+
+class _Sqlite3Storage:
+    """The sqlite3 database of a bag, written by rosbags' public rosbag2 writer."""
+
+    def __init__(self, bag: Path, topics: Sequence[_Topic], typestore: Any) -> None:
+        self.path = bag / f'{bag.name}.db3'  # the name rosbags and rosbag2 give it
+        self._writer = Writer(bag, version=BAG_VERSION, storage_plugin=StoragePlugin.SQLITE3)
+        self._writer.open()
+        try:
+            self._connections = [self._writer.add_connection(
+                topic.name, topic.msgtype, typestore=typestore,
+                offered_qos_profiles=[_rosbags_qos(topic.qos)]) for topic in topics]
+        except BaseException:
+            self._writer.abort()
+            raise
+        self.message_counts: dict[int, int] = {}
+        self.message_start_time = 2**64
+        self.message_end_time = 0
+
+    def add_message(self, channel_id: int, log_time: int, data: bytes,
+                    publish_time: int) -> None:
+        self._writer.write(self._connections[channel_id - 1], log_time, data)
+        self.message_counts[channel_id] = self.message_counts.get(channel_id, 0) + 1
+        self.message_start_time = min(self.message_start_time, log_time)
+        self.message_end_time = max(self.message_end_time, log_time)
+
+    def close(self) -> None:
+        # rosbags writes its own metadata.yaml here; BagRecorder replaces it with Jazzy's.
+        self._writer.close()
+        if not self.path.is_file():
+            raise FileNotFoundError(f'rosbags wrote no {self.path.name} in {self.path.parent}')
+
+    def abort(self) -> None:
+        self._writer.abort()
+
+
+def _metadata(storage: str, data: _Storage, topics: Sequence[_Topic]) -> dict[str, Any]:
+    """Return ``metadata.yaml`` as Jazzy's ``ros2 bag record`` writes it (format 9)."""
+    count = sum(data.message_counts.values())
+    start = data.message_start_time if count else _NO_MESSAGE_START
+    duration = {'nanoseconds': data.message_end_time - start if count else 0}
+    starting_time = {'nanoseconds_since_epoch': start}
+    return {'rosbag2_bagfile_information': {
+        'version': BAG_VERSION,
+        'storage_identifier': storage,
+        'duration': duration,
+        'starting_time': starting_time,
+        'message_count': count,
+        'topics_with_message_count': [
+            {'topic_metadata': {'name': topic.name, 'type': topic.msgtype,
+                                'serialization_format': 'cdr',
+                                'offered_qos_profiles': [topic.qos],
+                                'type_description_hash': topic.type_hash},
+             'message_count': data.message_counts.get(channel_id, 0)}
+            for channel_id, topic in enumerate(topics, start=1)],
+        'compression_format': '',
+        'compression_mode': '',
+        'relative_file_paths': [data.path.name],
+        'files': [{'path': data.path.name, 'starting_time': dict(starting_time),
+                   'duration': dict(duration), 'message_count': count}],
+        'custom_data': None,
+        'ros_distro': ROS_DISTRO,
+    }}
 
 
 class BagRecorder:
@@ -185,50 +252,61 @@ class BagRecorder:
         self._staging.mkdir()
         self._partial = self._staging / self.path.name
         self._overwrite = overwrite
+        self._storage_name = storage
         self.typestore = jazzy_typestore()
         self.types: MessageTypes = message_types_from_typestore(self.typestore)
-        self._writer = _Writer(self._partial, version=9, storage_plugin=STORAGES[storage])
-        self._connections = {}
-        self.message_count = 0
+        self._ids = {spec.name: channel_id for channel_id, spec in enumerate(topics, start=1)}
         try:
-            self._writer.open()
-            for spec in topics:
-                self._connections[spec.name] = self._writer.add_connection(
-                    absolute_name(spec, namespace), spec.msgtype, typestore=self.typestore,
-                    offered_qos_profiles=[offered_qos(spec.qos)])
+            self._topics = tuple(_Topic(absolute_name(spec, namespace), spec.msgtype,
+                                        offered_qos_profile(spec.qos),
+                                        self.typestore.hash_rihs01(spec.msgtype))
+                                 for spec in topics)
+            self._storage: _Storage
+            if storage == 'mcap':
+                self._partial.mkdir()
+                self._storage = _McapStorage(self._partial / f'{self.path.name}.mcap',
+                                             self._topics, self.typestore)
+            else:
+                self._storage = _Sqlite3Storage(self._partial, self._topics, self.typestore)
         except BaseException:
-            self.abort()
+            shutil.rmtree(self._staging, ignore_errors=True)
             raise
+        self._add = self._storage.add_message
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far."""
+        return sum(self._storage.message_counts.values())
 
     def write(self, topic: TopicSpec, msg: Any, timestamp_ns: int) -> None:
         """Record ``msg`` on ``topic`` at ``timestamp_ns`` (the receive time, ROS clock)."""
-        self._writer.write(self._connections[topic.name], timestamp_ns,
-                           self.typestore.serialize_cdr(msg, topic.msgtype))
-        self.message_count += 1
+        data = self.typestore.serialize_cdr(msg, topic.msgtype)
+        self._add(self._ids[topic.name], timestamp_ns, data, timestamp_ns)
 
     def write_raw(self, topic: TopicSpec, data: bytes, timestamp_ns: int) -> None:
         """Record already serialised CDR ``data`` (see :mod:`larc_recording.cdr`)."""
-        self._writer.write(self._connections[topic.name], timestamp_ns, data)
-        self.message_count += 1
+        self._add(self._ids[topic.name], timestamp_ns, data, timestamp_ns)
 
     def close(self) -> Path:
-        """Finish the bag and move it into place; return its path."""
-        self._writer.close()
-        metadata = self._partial / 'metadata.yaml'
-        # ros2 bag info on Jazzy reports the distribution the bag was recorded with.
-        metadata.write_text(metadata.read_text(encoding='utf-8').replace(
-            '\n  ros_distro: rosbags\n', '\n  ros_distro: jazzy\n'), encoding='utf-8')
-        if self.path.exists() and self._overwrite:
-            shutil.rmtree(self.path)
-        self._partial.rename(self.path)
-        self._staging.rmdir()
+        """Finish the bag and move it into place; return its path (on failure, abort)."""
+        try:
+            self._storage.close()
+            (self._partial / 'metadata.yaml').write_text(
+                _dump(_metadata(self._storage_name, self._storage, self._topics)),
+                encoding='utf-8')
+            if self.path.exists() and self._overwrite:
+                shutil.rmtree(self.path)
+            self._partial.rename(self.path)
+            self._staging.rmdir()
+        except BaseException:
+            self.abort()
+            raise
         return self.path
 
     def abort(self) -> None:
         """Discard the bag: nothing is left at ``path`` or beside it."""
         try:
-            if self._writer.storage is not None:
-                self._writer.close()
+            self._storage.abort()
         finally:
             shutil.rmtree(self._staging, ignore_errors=True)
 

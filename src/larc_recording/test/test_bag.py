@@ -1,44 +1,63 @@
-"""Bag recording: readable by rosbags and by the independent mcap reader, atomic."""
+"""Bag recording: Jazzy's layout, read back by rosbags and by the independent mcap reader."""
 
+import io
 from pathlib import Path
+from typing import Any
 
 from larc_common import conversions as cv
 from larc_common import topics
 from larc_common.files import OutputExistsError
 from larc_common.state import VehicleState
-from larc_recording.bag import BagRecorder
+from larc_recording.bag import (
+    BagRecorder,
+    CHUNK_SIZE,
+    jazzy_typestore,
+    offered_qos_profile,
+)
+from larc_recording.mcap_writer import PackedMcapWriter
 import pytest
+from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
 import yaml
 
 TOPICS = [topics.CLOCK, topics.ODOMETRY, topics.PATH]
+START_NS = 1_500_000_000
+STEP_NS = 10_000_000
+SUFFIX = {'mcap': 'mcap', 'sqlite3': 'db3'}
 
 
 def _record(path: Path, storage: str = 'mcap', n: int = 50) -> None:
+    """Record ``n`` clock and odometry messages, 10 ms apart from 1.5 s; nothing on the path."""
     with BagRecorder(path, TOPICS, storage=storage) as bag:
         for k in range(n):
-            t = 0.01 * k
+            stamp = START_NS + k * STEP_NS
+            t = stamp * 1e-9
             state = VehicleState(t=t, eta=(t, 0.0, 1.0, 0.0, 0.1), nu=(1.0, 0.0, 0.0, 0.0, 0.0))
-            bag.write(topics.CLOCK, cv.clock_msg(bag.types, t), round(t * 1e9))
-            bag.write(topics.ODOMETRY, cv.odometry_msg(bag.types, state), round(t * 1e9))
+            bag.write(topics.CLOCK, cv.clock_msg(bag.types, t), stamp)
+            bag.write(topics.ODOMETRY, cv.odometry_msg(bag.types, state), stamp)
+        assert bag.message_count == 2 * n
 
 
 @pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
 def test_bag_reads_back_with_types_topics_and_qos(tmp_path: Path, storage: str) -> None:
     path = tmp_path / 'trial'
     _record(path, storage)
+    typestore = jazzy_typestore()
     with Reader(path) as reader:
         names = {c.topic: c.msgtype for c in reader.connections}
         assert names == {'/clock': 'rosgraph_msgs/msg/Clock',
                          '/auv/odometry': 'nav_msgs/msg/Odometry',
                          '/auv/path': 'nav_msgs/msg/Path'}
         assert reader.message_count == 100
+        assert reader.ros_distro == 'jazzy'
+        assert reader.start_time == START_NS
+        assert reader.duration == 49 * STEP_NS + 1  # rosbags counts the end inclusively
+        clocks = [(t, typestore.deserialize_cdr(raw, c.msgtype).clock)
+                  for c, t, raw in reader.messages() if c.topic == '/clock']
+    assert [t for t, _ in clocks] == [START_NS + k * STEP_NS for k in range(50)]
+    assert [cv.nanoseconds(clock) for _, clock in clocks] == [t for t, _ in clocks]
     metadata = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
-    assert metadata['version'] == 9
-    assert metadata['storage_identifier'] == storage
-    assert metadata['ros_distro'] == 'jazzy'
-    suffix = 'mcap' if storage == 'mcap' else 'db3'
-    assert metadata['relative_file_paths'] == [f'trial.{suffix}']
+    assert metadata['relative_file_paths'] == [f'trial.{SUFFIX[storage]}']
     assert (path / metadata['relative_file_paths'][0]).is_file()
     qos = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
            for t in metadata['topics_with_message_count']}
@@ -46,19 +65,126 @@ def test_bag_reads_back_with_types_topics_and_qos(tmp_path: Path, storage: str) 
     assert qos['/auv/odometry'][0]['reliability'] == 'reliable'
 
 
-def test_mcap_bag_opens_with_the_independent_mcap_reader(tmp_path: Path) -> None:
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_any_reader_deserializes_the_bag_with_the_jazzy_typestore(tmp_path: Path,
+                                                                  storage: str) -> None:
+    path = tmp_path / 'trial'
+    _record(path, storage, n=5)
+    with AnyReader([path], default_typestore=jazzy_typestore()) as reader:
+        odometry = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()
+                    if c.topic == '/auv/odometry']
+    assert [m.pose.pose.position.x for m in odometry] == pytest.approx(
+        [(START_NS + k * STEP_NS) * 1e-9 for k in range(5)])
+    assert {m.header.frame_id for m in odometry} == {topics.FRAME_ODOM_NED}
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_metadata_is_laid_out_as_jazzy_ros2_bag_record_writes_it(tmp_path: Path,
+                                                                 storage: str) -> None:
+    path = tmp_path / 'trial'
+    _record(path, storage)
+    metadata = yaml.safe_load((path / 'metadata.yaml').read_text())
+    info = metadata['rosbag2_bagfile_information']
+    assert list(metadata) == ['rosbag2_bagfile_information']
+    # The keys in the order rosbag2's YAML encoder writes them.
+    assert list(info) == ['version', 'storage_identifier', 'duration', 'starting_time',
+                          'message_count', 'topics_with_message_count', 'compression_format',
+                          'compression_mode', 'relative_file_paths', 'files', 'custom_data',
+                          'ros_distro']
+    assert info['version'] == 9
+    assert info['storage_identifier'] == storage
+    assert info['duration'] == {'nanoseconds': 49 * STEP_NS}
+    assert info['starting_time'] == {'nanoseconds_since_epoch': START_NS}
+    assert info['message_count'] == 100
+    typestore = jazzy_typestore()
+    assert info['topics_with_message_count'] == [
+        {'topic_metadata': {'name': topics.absolute_name(spec), 'type': spec.msgtype,
+                            'serialization_format': 'cdr',
+                            'offered_qos_profiles': [offered_qos_profile(spec.qos)],
+                            'type_description_hash': typestore.hash_rihs01(spec.msgtype)},
+         'message_count': count}
+        for spec, count in zip(TOPICS, (50, 50, 0), strict=True)]
+    assert list(info['topics_with_message_count'][0]['topic_metadata']
+                ['offered_qos_profiles'][0]) == [
+        'history', 'depth', 'reliability', 'durability', 'deadline', 'lifespan', 'liveliness',
+        'liveliness_lease_duration', 'avoid_ros_namespace_conventions']
+    assert (info['compression_format'], info['compression_mode']) == ('', '')
+    name = f'trial.{SUFFIX[storage]}'
+    assert info['relative_file_paths'] == [name]
+    assert info['files'] == [{'path': name,
+                              'starting_time': {'nanoseconds_since_epoch': START_NS},
+                              'duration': {'nanoseconds': 49 * STEP_NS},
+                              'message_count': 100}]
+    assert info['custom_data'] is None
+    assert info['ros_distro'] == 'jazzy'
+
+
+def test_offered_qos_profile_is_the_contract_in_rmw_terms() -> None:
+    infinite = {'sec': 9223372036, 'nsec': 854775807}
+    assert offered_qos_profile(topics.PATH.qos) == {
+        'history': 'keep_last', 'depth': 1, 'reliability': 'reliable',
+        'durability': 'transient_local', 'deadline': infinite, 'lifespan': infinite,
+        'liveliness': 'automatic', 'liveliness_lease_duration': infinite,
+        'avoid_ros_namespace_conventions': False}
+    best_effort = topics.QosSpec(depth=5, reliable=False)
+    assert offered_qos_profile(best_effort)['reliability'] == 'best_effort'
+    assert offered_qos_profile(best_effort)['durability'] == 'volatile'
+
+
+def test_mcap_file_is_laid_out_as_rosbag2s_mcap_plugin_writes_it(tmp_path: Path) -> None:
     from mcap.reader import make_reader
 
     path = tmp_path / 'trial'
     _record(path)
-    files = list(path.glob('*.mcap'))
-    assert len(files) == 1
-    with files[0].open('rb') as stream:
+    typestore = jazzy_typestore()
+    assert [p.name for p in sorted(path.iterdir())] == ['metadata.yaml', 'trial.mcap']
+    with (path / 'trial.mcap').open('rb') as stream:
         reader = make_reader(stream)
+        assert reader.get_header().profile == 'ros2'
         summary = reader.get_summary()
-        schemas = {s.name for s in summary.schemas.values()}
-        assert {'nav_msgs/msg/Odometry', 'rosgraph_msgs/msg/Clock'} <= schemas
-        assert sum(1 for _ in reader.iter_messages()) == 100
+        assert summary is not None
+        schemas = {s.id: s for s in summary.schemas.values()}
+        for schema in schemas.values():
+            assert schema.encoding == 'ros2msg'
+            assert schema.data.decode() == typestore.generate_msgdef(schema.name,
+                                                                     ros_version=2)[0]
+        by_topic = {c.topic: c for c in summary.channels.values()}
+        assert list(by_topic) == ['/clock', '/auv/odometry', '/auv/path']
+        for spec in TOPICS:
+            channel = by_topic[topics.absolute_name(spec)]
+            assert channel.message_encoding == 'cdr'
+            assert schemas[channel.schema_id].name == spec.msgtype
+            assert set(channel.metadata) == {'offered_qos_profiles', 'topic_type_hash'}
+            assert yaml.safe_load(channel.metadata['offered_qos_profiles']) == [
+                offered_qos_profile(spec.qos)]
+            assert channel.metadata['topic_type_hash'] == typestore.hash_rihs01(spec.msgtype)
+        assert summary.statistics is not None
+        assert summary.statistics.message_count == 100
+        assert summary.statistics.channel_message_counts == {
+            by_topic['/clock'].id: 50, by_topic['/auv/odometry'].id: 50}
+        assert [(m.name, m.metadata) for m in reader.iter_metadata()] == [
+            ('rosbag2', {'ROS_DISTRO': 'jazzy'})]
+        records = list(reader.iter_messages(log_time_order=True))
+    assert len(records) == 100
+    assert all(m.log_time == m.publish_time for _, _, m in records)
+    odometry = [typestore.deserialize_cdr(m.data, schema.name) for schema, c, m in records
+                if c.topic == '/auv/odometry']
+    assert [m.pose.pose.position.x for m in odometry] == pytest.approx(
+        [(START_NS + k * STEP_NS) * 1e-9 for k in range(50)])
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_a_bag_without_messages_reads_back(tmp_path: Path, storage: str) -> None:
+    path = tmp_path / 'trial'
+    with BagRecorder(path, TOPICS, storage=storage):
+        pass
+    with Reader(path) as reader:
+        assert reader.message_count == 0
+        assert len(reader.connections) == 3
+    info = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    # rosbag2's starting time of an empty bag: the largest time point.
+    assert info['starting_time'] == {'nanoseconds_since_epoch': 2**63 - 1}
+    assert info['duration'] == {'nanoseconds': 0}
 
 
 def test_existing_bag_is_kept_and_failed_recording_leaves_nothing(tmp_path: Path) -> None:
@@ -74,30 +200,44 @@ def test_existing_bag_is_kept_and_failed_recording_leaves_nothing(tmp_path: Path
     assert sorted(p.name for p in tmp_path.iterdir()) == ['trial']
 
 
-def test_packed_mcap_storage_writes_what_the_stock_writer_writes(tmp_path: Path) -> None:
-    # Several chunks (1 MiB each), three channels, payloads of varying length and a
-    # timestamp that goes back: the packed writer must give the stock file byte for byte.
-    from larc_recording.bag import _FastMcapStorage, _Writer, jazzy_typestore
-    from rosbags.rosbag2 import StoragePlugin, Writer
+def test_overwrite_replaces_a_bag_in_place(tmp_path: Path) -> None:
+    path = tmp_path / 'trial'
+    _record(path, n=50)
+    with BagRecorder(path, TOPICS, overwrite=True) as bag:
+        bag.write(topics.CLOCK, cv.clock_msg(bag.types, 0.0), 0)
+    with Reader(path) as reader:
+        assert reader.message_count == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['trial']
 
-    typestore = jazzy_typestore()
 
-    def record(writer_class: type, path: Path) -> bytes:
-        path.parent.mkdir()
-        writer = writer_class(path, version=9, storage_plugin=StoragePlugin.MCAP)
-        writer.open()
-        connections = [writer.add_connection(f'/t{i}', 'std_msgs/msg/String',
-                                             typestore=typestore) for i in range(3)]
-        for k in range(40000):
-            stamp = 10**9 + 10_000_000 * k - (15_000_000 if k % 997 == 0 else 0)
-            payload = bytes((k + j) % 251 for j in range(20 + k % 61))
-            writer.write(connections[k % 3], stamp, payload)
-        writer.close()
-        return (path / f'{path.name}.mcap').read_bytes()
+def _mcap_calls(writer: Any, messages: int) -> None:
+    """Drive an MCAP writer as a bag does, over several chunks and four channels."""
+    writer.start(profile='ros2', library='larc-test')
+    string = writer.register_schema('std_msgs/msg/String', 'ros2msg', b'string data')
+    clock = writer.register_schema('rosgraph_msgs/msg/Clock', 'ros2msg',
+                                   b'builtin_interfaces/Time clock')
+    channels = [writer.register_channel(f'/t{i}', 'cdr', string if i % 2 else clock,
+                                        {'offered_qos_profiles': f'- depth: {i}',
+                                         'topic_type_hash': 'RIHS01_x'})
+                for i in range(4)]
+    for k in range(messages):
+        # Payloads of varying length, and now and then a timestamp that goes back.
+        stamp = 10**9 + 10_000_000 * k - (15_000_000 if k % 997 == 0 else 0)
+        payload = bytes((k + j) % 251 for j in range(20 + k % 61))
+        writer.add_message(channels[k % 3], stamp, payload, stamp)
+    writer.add_metadata('rosbag2', {'ROS_DISTRO': 'jazzy'})
+    writer.finish()
 
-    # The same bag name in both: the file embeds its own metadata, which names it.
-    packed = record(_Writer, tmp_path / 'packed' / 'bag')
-    stock = record(Writer, tmp_path / 'stock' / 'bag')
-    assert _Writer.STORAGE_PLUGINS[StoragePlugin.MCAP] is _FastMcapStorage
-    assert len(stock) > 3 * 2**20  # several chunks
-    assert packed == stock
+
+@pytest.mark.parametrize('messages', [0, 1, 40000])
+def test_packed_mcap_writer_writes_what_the_mcap_writer_writes(messages: int) -> None:
+    # The mcap library's own writer, with the options the packed one stands for: the packed
+    # writer must give its file byte for byte (40000 messages make four chunks).
+    from mcap.writer import CompressionType, Writer
+
+    stock, packed = io.BytesIO(), io.BytesIO()
+    _mcap_calls(Writer(stock, chunk_size=CHUNK_SIZE, compression=CompressionType.NONE,
+                       enable_crcs=False), messages)
+    _mcap_calls(PackedMcapWriter(packed, chunk_size=CHUNK_SIZE), messages)
+    assert len(stock.getvalue()) > (3 * CHUNK_SIZE if messages > 1 else 0)
+    assert packed.getvalue() == stock.getvalue()
