@@ -10,7 +10,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['setuptools', 'numpy>=1.26', 'scipy>=1.11', 'rosbags>=0.11,<0.12'],
+    install_requires=['setuptools', 'numpy>=1.26', 'scipy>=1.11', 'rosbags>=0.11'],
     python_requires='>=3.10',
     zip_safe=True,
     maintainer='LARC AUV team',

@@ -14,7 +14,7 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
-    install_requires=['setuptools', 'numpy>=1.26', 'matplotlib>=3.6', 'rosbags>=0.11,<0.12'],
+    install_requires=['setuptools', 'numpy>=1.26', 'matplotlib>=3.6', 'rosbags>=0.11'],
     python_requires='>=3.10',
     zip_safe=True,
     maintainer='LARC AUV team',

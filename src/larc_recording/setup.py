@@ -13,7 +13,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/doc', glob('doc/*.md')),
     ],
-    install_requires=['setuptools', 'PyYAML>=6.0', 'rosbags>=0.11,<0.12'],
+    install_requires=['setuptools', 'PyYAML>=6.0', 'rosbags>=0.11', 'mcap>=1.6'],
     python_requires='>=3.10',
     zip_safe=True,
     maintainer='LARC AUV team',
