@@ -95,3 +95,77 @@ def test_every_ros_package_imported_is_declared(package_dir: Path) -> None:
     missing_test = _ros_imports(list((package_dir / 'test').glob('*.py'))) - test
     assert not missing_run, f'{package_dir.name}: add <exec_depend> for {sorted(missing_run)}'
     assert not missing_test, f'{package_dir.name}: add <test_depend> for {sorted(missing_test)}'
+
+
+# The vehicle runs these packages; the bag libraries belong to larc_recording alone.
+VEHICLE_PACKAGES = ('larc_common', 'auv_sim_node', 'larc_guidance', 'larc_dynamics_ctrl')
+BAG_MODULES = ('rosbags', 'mcap', 'larc_recording')
+_IMPORT_ALL_BLOCKED = """
+import importlib
+import importlib.abc
+import pkgutil
+import sys
+
+blocked, packages = sys.argv[1].split(','), sys.argv[2].split(',')
+with_nodes = sys.argv[3] == 'nodes'
+
+
+class Block(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] in blocked:
+            raise ModuleNotFoundError(f'{name} is blocked by the test', name=name)
+        return None
+
+
+sys.meta_path.insert(0, Block())
+for package in packages:
+    for info in pkgutil.walk_packages(importlib.import_module(package).__path__,
+                                      package + '.'):
+        is_node = info.name.endswith('_node') or info.name.endswith('.rclpy_adapters')
+        if with_nodes or not is_node:
+            importlib.import_module(info.name)
+            print(info.name)
+"""
+
+
+def _import_all_without_bag_modules(nodes: bool) -> list[str]:
+    import subprocess
+    import sys
+
+    result = subprocess.run(
+        [sys.executable, '-c', _IMPORT_ALL_BLOCKED, ','.join(BAG_MODULES),
+         ','.join(VEHICLE_PACKAGES), 'nodes' if nodes else 'cores'],
+        capture_output=True, text=True, timeout=120, check=False)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return result.stdout.split()
+
+
+def test_the_vehicle_cores_import_without_rosbags_mcap_or_larc_recording() -> None:
+    imported = _import_all_without_bag_modules(nodes=False)
+    assert {'larc_common.frames', 'larc_common.conversions', 'auv_sim_node.plant',
+            'larc_guidance.ffc_los', 'larc_dynamics_ctrl.controller'} <= set(imported)
+
+
+def test_the_vehicle_nodes_import_without_rosbags_mcap_or_larc_recording() -> None:
+    pytest.importorskip('rclpy', reason='the nodes need rclpy from the ROS 2 Jazzy wheels')
+    imported = _import_all_without_bag_modules(nodes=True)
+    assert {'larc_common.rclpy_adapters', 'auv_sim_node.sim_node', 'larc_guidance.guidance_node',
+            'larc_guidance.trajectory_publisher_node',
+            'larc_dynamics_ctrl.controller_node'} <= set(imported)
+
+
+@pytest.mark.parametrize('package', VEHICLE_PACKAGES)
+def test_no_vehicle_module_imports_a_bag_module_anywhere(package: str) -> None:
+    # Function-level imports too: the blocked import above sees module level only.
+    import ast
+
+    for path in (ROOT / 'src' / package / package).rglob('*.py'):
+        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                names = [node.module]
+            else:
+                continue
+            bad = [n for n in names if n.split('.')[0] in BAG_MODULES]
+            assert not bad, f'{path.relative_to(ROOT)}:{node.lineno} imports {bad}'
