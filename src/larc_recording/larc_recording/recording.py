@@ -55,7 +55,7 @@ class RecorderConfig:
     output
         The bag directory to create.
     storage
-        A key of :data:`larc_recording.bag.STORAGES` (``'mcap'`` or ``'sqlite3'``).
+        One of :data:`larc_recording.bag.STORAGES` (``'mcap'`` or ``'sqlite3'``).
     namespace
         Prefix of the relative topic names, as :class:`~larc_recording.bag.BagRecorder` takes.
     subscribe_last
