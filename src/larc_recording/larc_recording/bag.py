@@ -159,7 +159,7 @@ class _Sqlite3Storage:
     """The sqlite3 database of a bag, written by rosbags' public rosbag2 writer."""
 
     def __init__(self, bag: Path, topics: Sequence[_Topic], typestore: Any) -> None:
-        self.path = bag / f'{bag.name}.db3'  # the name rosbags and rosbag2 give it
+        self.path = bag / f'{bag.name}.db3'  # the name rosbags' writer gives it
         self._writer = Writer(bag, version=BAG_VERSION, storage_plugin=StoragePlugin.SQLITE3)
         self._writer.open()
         try:
