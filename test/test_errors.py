@@ -20,18 +20,17 @@ from larc_common.params import ParameterError
 from larc_guidance.profile import ProfileError
 from larc_guidance.trajectory import TrajectoryError
 from larc_guidance.trial_clock import OdometryTimeoutError
+from larc_recording.cdr import CdrLayoutError
 import pytest
 
 USER_ERRORS = {
     ParameterError: ValueError, FrameError: ValueError, OutputExistsError: FileExistsError,
     TrajectoryError: ValueError, ProfileError: ValueError, BagError: ValueError,
     LearnError: ValueError, PlantError: RuntimeError, LockstepTimeoutError: RuntimeError,
-    GraphError: RuntimeError, OdometryTimeoutError: RuntimeError,
+    GraphError: RuntimeError, OdometryTimeoutError: RuntimeError, CdrLayoutError: ValueError,
 }
 PACKAGES = ('larc_common', 'auv_sim_node', 'larc_guidance', 'larc_dynamics_ctrl', 'ilc_learner',
-            'larc_bringup')
-# larc_common.cdr is moving to its own package, where CdrLayoutError gets its base.
-UNDECIDED = {'larc_common.cdr.CdrLayoutError'}
+            'larc_recording', 'larc_bringup')
 
 
 @pytest.mark.parametrize('error', USER_ERRORS, ids=lambda error: error.__name__)
@@ -58,7 +57,7 @@ def _defined_errors() -> set[str]:
 
 def test_every_error_class_of_the_stack_is_decided() -> None:
     listed = {f'{error.__module__}.{error.__name__}' for error in USER_ERRORS}
-    assert _defined_errors() == listed | UNDECIDED | {'larc_common.errors.UserError'}
+    assert _defined_errors() == listed | {'larc_common.errors.UserError'}
 
 
 # Each command line, and a function it calls inside its error handling.

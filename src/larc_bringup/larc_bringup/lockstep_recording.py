@@ -3,7 +3,7 @@ The bag of a lockstep trial: each step's messages as the graph's nodes publish t
 
 Topics, message types, frames, stamps and offered QoS are the graph's, so nothing downstream
 of a bag can tell which executor wrote it. The per-step topics go through the byte-exact
-encoders of :mod:`larc_common.cdr`: building and serialising message objects would cost more
+encoders of :mod:`larc_recording.cdr`: building and serialising message objects would cost more
 than the simulation (figures in ``doc/embedded.md``).
 """
 
@@ -11,9 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from larc_common import cdr, frames, topics
 from larc_common import conversions as cv
-from larc_common.bag import BagRecorder
+from larc_common import frames, topics
 from larc_common.state import VehicleState, Wrench5
 from larc_dynamics_ctrl.controller import (
     ControlOutput,
@@ -25,6 +24,8 @@ from larc_dynamics_ctrl.messages import diagnostics_msg
 from larc_guidance.ffc_los import GuidanceOutput
 from larc_guidance.messages import path_msg, reference_fields
 from larc_guidance.trajectory import ReferenceSample, Trajectory
+from larc_recording import cdr
+from larc_recording.bag import BagRecorder
 
 RECORDED_TOPICS = topics.TRIAL_TOPICS
 """What the runner records, as ``ros2 bag record`` of the graph's topics would."""

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import struct
 
+from larc_common.errors import UserError
+
 _ENCAPSULATION = b'\x00\x01\x00\x00'
 _NS_PER_S = 1_000_000_000
 
@@ -182,7 +184,7 @@ class Float64ArrayEncoder:
         return _ENCAPSULATION + self._struct.pack(self._head, *values)
 
 
-class CdrLayoutError(ValueError):
+class CdrLayoutError(UserError, ValueError):
     """Serialised data does not have the layout the fast decoder reads."""
 
 

@@ -21,7 +21,12 @@ import threading
 import time
 from typing import Any
 
-from larc_bringup.recording import (
+from larc_common import topics
+from larc_common.files import OutputExistsError
+from larc_common.params import ParameterError, resolve_parameters
+from larc_common.state import VehicleState, WrenchCommand
+from larc_recording.bag import jazzy_typestore
+from larc_recording.recording import (
     ConnectionWatch,
     message_class_path,
     plan_recording,
@@ -29,11 +34,6 @@ from larc_bringup.recording import (
     Recording,
     SCHEMA,
 )
-from larc_common import topics
-from larc_common.bag import jazzy_typestore
-from larc_common.files import OutputExistsError
-from larc_common.params import ParameterError, resolve_parameters
-from larc_common.state import VehicleState, WrenchCommand
 import pytest
 from rosbags.rosbag2 import Reader
 
@@ -148,7 +148,7 @@ def ros() -> Iterator[tuple[Any, int]]:
     from rclpy.context import Context
 
     if not RECORDER.is_file():
-        pytest.fail(f'{RECORDER} is missing: pip install -e src/larc_bringup')
+        pytest.fail(f'{RECORDER} is missing: pip install -e src/larc_recording')
     domain = random.randint(100, 200)
     context = Context()
     rclpy.init(context=context, domain_id=domain)
@@ -254,6 +254,7 @@ def _odometry_and_commands(n: int) -> Iterator[tuple[int, Any]]:
         yield 1, cv.command_msg(types, t, WrenchCommand(float(i), 0.0, 0.0))
 
 
+@pytest.mark.slow
 def test_recorder_writes_every_message_into_a_jazzy_mcap_bag(
         ros: tuple[Any, int], tmp_path: Path) -> None:
     from mcap.reader import make_reader
@@ -316,6 +317,7 @@ def test_recorder_writes_every_message_into_a_jazzy_mcap_bag(
     assert [message.log_time for _, _, message in records] == stamps
 
 
+@pytest.mark.slow
 def test_sigterm_closes_the_bag_with_sim_time_stamps(ros: tuple[Any, int],
                                                      tmp_path: Path) -> None:
     from larc_common import conversions as cv
@@ -348,10 +350,11 @@ def test_sigterm_closes_the_bag_with_sim_time_stamps(ros: tuple[Any, int],
     assert stamps == [42_500_000_000] * 10  # sim time, which stands at the last /clock
 
 
+@pytest.mark.slow
 def test_a_publisher_that_goes_on_does_not_hold_the_stop_open(ros: tuple[Any, int],
                                                               tmp_path: Path) -> None:
-    from larc_bringup.recorder_node import DRAIN_LIMIT_S
     from larc_common import conversions as cv
+    from larc_recording.recorder_node import DRAIN_LIMIT_S
 
     node, domain = ros
     types = cv.message_types_from_rclpy()
