@@ -45,9 +45,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from math import cos, sin
 
 from auv_sim_node.disturbance import CompositeDisturbance
 from auv_sim_node.vehicle import VehicleParameters
+from larc_common.kinematics import eta_rate
 from larc_common.state import Eta, Nu, VehicleState, Wrench5
 
 _ZERO5: Wrench5 = (0.0, 0.0, 0.0, 0.0, 0.0)
@@ -102,13 +104,9 @@ def _rates(c: tuple[float, ...], th: float, ps: float, u: float, v: float, w: fl
            mr: float) -> tuple[Eta, Nu]:
     (i11, i22, i33, i55, i66, m11, m22, m33, m33_11, m22_11,
      du, dv, dw, dq, dr, duu, dvv, dww, dqq, drr, wb, bgw) = c
-    st, ct = math.sin(th), math.cos(th)
-    sp, cp = math.sin(ps), math.cos(ps)
-    eta_dot = (cp * ct * u - sp * v + cp * st * w,
-               sp * ct * u + cp * v + sp * st * w,
-               -st * u + ct * w,
-               q,
-               r / ct)
+    st, ct = sin(th), cos(th)
+    sp, cp = sin(ps), cos(ps)
+    eta_dot = eta_rate(ct, st, cp, sp, u, v, w, q, r)
     nu_dot = ((m22 * v * r - m33 * w * q - (du + duu * abs(u)) * u - wb * st + fx) * i11,
               (-m11 * u * r - (dv + dvv * abs(v)) * v + fy) * i22,
               (m11 * u * q - (dw + dww * abs(w)) * w + wb * ct + fz) * i33,

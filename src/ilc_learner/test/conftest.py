@@ -5,9 +5,10 @@ from pathlib import Path
 from larc_common import conversions as cv
 from larc_common import topics
 from larc_common.bag import BagRecorder
+from larc_common.kinematics import frame_from_ned_rows
 from larc_common.state import VehicleState
 from larc_guidance.messages import reference_msg
-from larc_guidance.trajectory import frenet_rotation, NetCageSpiral
+from larc_guidance.trajectory import NetCageSpiral
 import numpy as np
 import pytest
 
@@ -57,7 +58,7 @@ def write_trial_bag(path: Path, *, offset=(0.0, 0.1, -0.05), trajectory=SHORT,
 
         def odometry(t: float, e) -> object:
             sample = trajectory.sample(min(max(t, 0.0), trajectory.duration))
-            rows = np.array(frenet_rotation(sample.theta_d, sample.psi_d))
+            rows = np.array(frame_from_ned_rows(sample.theta_d, sample.psi_d))
             position = np.array(sample.position) + rows.T @ np.array(e)
             return cv.odometry_msg(bag.types, VehicleState(
                 t=start + t, eta=(*position, sample.theta_d + 0.01, sample.psi_d - 0.02),

@@ -74,9 +74,10 @@ from dataclasses import dataclass
 import math
 
 from larc_common.frames import wrap_to_pi
+from larc_common.kinematics import angular_velocity_in_frame, eta_rate, frame_from_ned_rows
 from larc_common.state import VehicleState
 from larc_guidance.profile import FeedforwardProfile
-from larc_guidance.trajectory import frenet_rotation, ReferenceSample
+from larc_guidance.trajectory import ReferenceSample
 
 Vector3 = tuple[float, float, float]
 
@@ -182,28 +183,29 @@ class GuidanceOutput:
 
 def serret_frenet_error(position: Vector3, reference: ReferenceSample) -> Vector3:
     """Return ``R_I^F(theta_d, psi_d) (p - p_d)`` [m]: along-track, cross-track, normal."""
-    return _rotate_offset(frenet_rotation(reference.theta_d, reference.psi_d), position,
+    return _rotate_offset(frame_from_ned_rows(reference.theta_d, reference.psi_d), position,
                           reference.position)
 
 
 def _rotate_offset(rows: tuple[Vector3, Vector3, Vector3], position: Vector3,
                    origin: Vector3) -> Vector3:
-    dx = position[0] - origin[0]
-    dy = position[1] - origin[1]
-    dz = position[2] - origin[2]
-    return tuple(r[0] * dx + r[1] * dy + r[2] * dz for r in rows)  # type: ignore[return-value]
+    return _rotate(rows, position[0] - origin[0], position[1] - origin[1],
+                   position[2] - origin[2])
+
+
+def _rotate(rows: tuple[Vector3, Vector3, Vector3], x: float, y: float, z: float) -> Vector3:
+    r0, r1, r2 = rows
+    return (r0[0] * x + r0[1] * y + r0[2] * z, r1[0] * x + r1[1] * y + r1[2] * z,
+            r2[0] * x + r2[1] * y + r2[2] * z)
 
 
 def path_frame_velocity(eta: tuple[float, ...], nu: tuple[float, ...],
                         rows: tuple[Vector3, Vector3, Vector3]) -> Vector3:
     """Return the vehicle's velocity ``R_I^F p'`` in the path frame [m/s] (eq. (1))."""
     _, _, _, theta, psi = eta
-    u, v, w = nu[0], nu[1], nu[2]
     ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
-    wx = cp * ct * u - sp * v + cp * st * w
-    wy = sp * ct * u + cp * v + sp * st * w
-    wz = -st * u + ct * w
-    return tuple(r[0] * wx + r[1] * wy + r[2] * wz for r in rows)  # type: ignore[return-value]
+    x_dot, y_dot, z_dot, _, _ = eta_rate(ct, st, cp, sp, nu[0], nu[1], nu[2], nu[3], nu[4])
+    return _rotate(rows, x_dot, y_dot, z_dot)
 
 
 def _direction_errors(d: Vector3, eta: tuple[float, ...], reference: ReferenceSample,
@@ -222,7 +224,7 @@ def attitude_errors(eta: tuple[float, ...], nu: tuple[float, ...], reference: Re
     ``theta_d`` (see the module docstring), wrapped to (-pi, pi]; below
     ``min_course_speed`` [m/s] the pitch and heading errors stand in.
     """
-    rows = frenet_rotation(reference.theta_d, reference.psi_d)
+    rows = frame_from_ned_rows(reference.theta_d, reference.psi_d)
     return _direction_errors(path_frame_velocity(eta, nu, rows), eta, reference,
                              min_course_speed)
 
@@ -295,27 +297,25 @@ class FfcLosGuidance:
         g = self.gains
         x, y, z, theta, _ = state.eta
         if self.profile is None:
-            eta_ilc = eta_rate = (0.0, 0.0, 0.0)
+            eta_ilc = eta_ilc_rate = (0.0, 0.0, 0.0)
         else:
             # The feedforward lives on the trial timebase, which the reference carries.
             eta_ilc = self.profile.offset_at(reference.t)
-            eta_rate = self.profile.rate_at(reference.t)
-        rows = frenet_rotation(reference.theta_d, reference.psi_d)
+            eta_ilc_rate = self.profile.rate_at(reference.t)
+        rows = frame_from_ned_rows(reference.theta_d, reference.psi_d)
         raw = _rotate_offset(rows, (x, y, z), reference.position)
         ex, ey, ez = raw[0] + eta_ilc[0], raw[1] + eta_ilc[1], raw[2] + eta_ilc[2]
 
         d = path_frame_velocity(state.eta, state.nu, rows)
         theta_rel, psi_rel = _direction_errors(d, state.eta, reference, g.min_course_speed)
 
-        # Error kinematics (eq. (6)) with the path frame's angular velocity
-        # omega_F = (-sin(theta_d) psi_d', theta_d', cos(theta_d) psi_d'):
-        # e' = R_I^F p' - (U_d, 0, 0) - omega_F x e.
-        wx = -math.sin(reference.theta_d) * reference.psi_d_rate
-        wy = reference.theta_d_rate
-        wz = math.cos(reference.theta_d) * reference.psi_d_rate
+        # Error kinematics (eq. (6)) with the path frame's angular velocity omega_F in its
+        # own axes: e' = R_I^F p' - (U_d, 0, 0) - omega_F x e.
+        wx, wy, wz = angular_velocity_in_frame(reference.theta_d, reference.theta_d_rate,
+                                               reference.psi_d_rate)
         # The adjusted error also moves with the feedforward (an offline-filtered signal).
-        ey_dot = d[1] - (wz * ex - wx * ez) + eta_rate[1]
-        ez_dot = d[2] - (wx * ey - wy * ex) + eta_rate[2]
+        ey_dot = d[1] - (wz * ex - wx * ez) + eta_ilc_rate[1]
+        ez_dot = d[2] - (wx * ey - wy * ex) + eta_ilc_rate[2]
 
         dy, dz = g.lookahead_y, g.lookahead_z
         psi_los = math.atan(-ey / dy)

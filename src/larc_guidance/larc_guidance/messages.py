@@ -25,6 +25,7 @@ from typing import Any
 
 from larc_common import conversions as cv
 from larc_common import frames
+from larc_common.kinematics import angular_rates_in_ned, euler_rates_from_ned
 from larc_common.topics import FRAME_BASE_LINK_FSD, FRAME_ODOM_NED
 from larc_guidance.trajectory import ReferenceSample, Trajectory
 
@@ -45,12 +46,11 @@ def reference_fields(sample: ReferenceSample
     derivative, from the Euler-angle rates of ``sample``.
     """
     qx, qy, qz, qw = frames.euler_zyx_to_quaternion(0.0, sample.theta_d, sample.psi_d)
-    sp, cp = math.sin(sample.psi_d), math.cos(sample.psi_d)
-    td, pd = sample.theta_d_rate, sample.psi_d_rate
-    tdd, pdd = sample.theta_d_accel, sample.psi_d_accel
-    return ((*sample.position, qx, qy, qz, qw),
-            (*sample.velocity, -sp * td, cp * td, pd),
-            (*sample.acceleration, -cp * pd * td - sp * tdd, -sp * pd * td + cp * tdd, pdd))
+    omega, omega_rate = angular_rates_in_ned(sample.psi_d, sample.theta_d_rate,
+                                             sample.psi_d_rate, sample.theta_d_accel,
+                                             sample.psi_d_accel)
+    return ((*sample.position, qx, qy, qz, qw), (*sample.velocity, *omega),
+            (*sample.acceleration, *omega_rate))
 
 
 def reference_msg(types: cv.MessageTypes, stamp_s: float, sample: ReferenceSample) -> Any:
@@ -116,9 +116,9 @@ def sample_from_reference_fields(t: float, transform: tuple[float, ...],
     """
     _, theta_d, psi_d = frames.quaternion_to_euler_zyx(
         frames.normalize_quaternion((transform[3], transform[4], transform[5], transform[6])))
-    sp, cp = math.sin(psi_d), math.cos(psi_d)
-    wx, wy, wz = velocity[3], velocity[4], velocity[5]
-    ax, ay, az = acceleration[3], acceleration[4], acceleration[5]
+    theta_d_rate, psi_d_rate, theta_d_accel, psi_d_accel = euler_rates_from_ned(
+        psi_d, (velocity[3], velocity[4], velocity[5]),
+        (acceleration[3], acceleration[4], acceleration[5]))
     linear_v = (velocity[0], velocity[1], velocity[2])
     linear_a = (acceleration[0], acceleration[1], acceleration[2])
     speed = math.sqrt(sum(c * c for c in linear_v))
@@ -127,8 +127,8 @@ def sample_from_reference_fields(t: float, transform: tuple[float, ...],
     return ReferenceSample(
         t=t, position=(transform[0], transform[1], transform[2]), velocity=linear_v,
         acceleration=linear_a, speed=speed, speed_rate=speed_rate, theta_d=theta_d,
-        psi_d=psi_d, theta_d_rate=-sp * wx + cp * wy, psi_d_rate=wz,
-        theta_d_accel=-sp * ax + cp * ay, psi_d_accel=az)
+        psi_d=psi_d, theta_d_rate=theta_d_rate, psi_d_rate=psi_d_rate,
+        theta_d_accel=theta_d_accel, psi_d_accel=psi_d_accel)
 
 
 def path_msg(types: cv.MessageTypes, stamp_s: float, trajectory: Trajectory,

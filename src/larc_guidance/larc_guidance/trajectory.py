@@ -9,8 +9,8 @@ and the desired speed (seed Sec. 3.1.2)::
     psi_d   = atan2(y_d', x_d')                  (unwrapped: continuous over every turn)
     theta_d = atan2(-z_d', sqrt(x_d'^2 + y_d'^2)) (NED z is down; positive pitch is nose up)
 
-and the Serret-Frenet (path-tangential) frame ``R_F^I = Rz(psi_d) Ry(theta_d)``, whose x axis
-is the unit tangent ``p_d' / U_d``.
+and the Serret-Frenet (path-tangential) frame ``R_F^I = Rz(psi_d) Ry(theta_d)``
+(:mod:`larc_common.kinematics`), whose x axis is the unit tangent ``p_d' / U_d``.
 
 Two kinds are provided: :class:`NetCageSpiral`, the seed's two-stage route of eqs. (21)-(22)
 with its geometry as parameters, and :class:`WaypointRoute`, a user route given as timed
@@ -92,18 +92,6 @@ def definition_id(kind: str, definition: dict[str, object]) -> str:
     """Return a short stable hash of a trajectory definition (16 hex digits of SHA-256)."""
     text = json.dumps({'kind': kind, **definition}, sort_keys=True, separators=(',', ':'))
     return hashlib.sha256(text.encode('utf-8')).hexdigest()[:16]
-
-
-def frenet_rotation(theta_d: float, psi_d: float) -> tuple[Vector3, Vector3, Vector3]:
-    """
-    Return the rows of ``R_I^F = (Rz(psi_d) Ry(theta_d))^T``, mapping NED to the path frame.
-
-    Row 0 is the unit tangent, row 1 the horizontal normal (to starboard of the tangent),
-    row 2 completes the right-handed frame (downward for level paths).
-    """
-    ct, st = math.cos(theta_d), math.sin(theta_d)
-    cp, sp = math.cos(psi_d), math.sin(psi_d)
-    return ((cp * ct, sp * ct, -st), (-sp, cp, 0.0), (cp * st, sp * st, ct))
 
 
 def path_angles(t: float, velocity: Vector3, acceleration: Vector3, jerk: Vector3,

@@ -2,6 +2,7 @@
 
 import math
 
+from larc_common.kinematics import frame_from_ned_rows
 from larc_common.state import VehicleState
 from larc_guidance.ffc_los import (
     attitude_errors,
@@ -10,7 +11,7 @@ from larc_guidance.ffc_los import (
     serret_frenet_error,
 )
 from larc_guidance.profile import FeedforwardProfile, ProfileError, ProfileMetadata
-from larc_guidance.trajectory import frenet_rotation, NetCageSpiral, ReferenceSample
+from larc_guidance.trajectory import NetCageSpiral, ReferenceSample
 import numpy as np
 import pytest
 
@@ -27,8 +28,8 @@ def straight_north(t: float, speed: float = 1.0) -> ReferenceSample:
 
 def test_errors_of_known_offsets_along_the_frenet_axes() -> None:
     reference = SEED.sample(400.0)  # on the descending helix
-    tangent, normal, binormal = (np.array(r) for r in frenet_rotation(reference.theta_d,
-                                                                      reference.psi_d))
+    rows = frame_from_ned_rows(reference.theta_d, reference.psi_d)
+    tangent, normal, binormal = (np.array(r) for r in rows)
     position = np.array(reference.position) + 0.3 * tangent - 1.2 * normal + 0.7 * binormal
     assert serret_frenet_error(tuple(position), reference) == pytest.approx(
         (0.3, -1.2, 0.7), abs=1e-12)

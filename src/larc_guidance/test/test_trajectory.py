@@ -3,7 +3,8 @@
 import math
 from pathlib import Path
 
-from larc_guidance.trajectory import frenet_rotation, NetCageSpiral, TrajectoryError, WaypointRoute
+from larc_common.kinematics import frame_from_ned_rows
+from larc_guidance.trajectory import NetCageSpiral, TrajectoryError, WaypointRoute
 import numpy as np
 import pytest
 
@@ -61,7 +62,7 @@ def test_helix_speed_and_angles_are_the_closed_form_values() -> None:
 @pytest.mark.parametrize('t', [0.0, 12.3, 150.0, 444.4])
 def test_frenet_frame_is_orthonormal_with_the_velocity_as_tangent(t: float) -> None:
     s = SEED.sample(t)
-    rotation = np.array(frenet_rotation(s.theta_d, s.psi_d))
+    rotation = np.array(frame_from_ned_rows(s.theta_d, s.psi_d))
     np.testing.assert_allclose(rotation @ rotation.T, np.eye(3), atol=1e-15)
     assert np.linalg.det(rotation) == pytest.approx(1.0)
     np.testing.assert_allclose(rotation[0], np.array(s.velocity) / s.speed, atol=1e-14)
