@@ -22,11 +22,10 @@ import math
 from typing import Any
 
 from larc_common import frames
+from larc_common.stamps import ns_from_sec_nanosec, seconds_from_sec_nanosec, stamp_sec_nanosec
 from larc_common.state import Eta, Nu, VehicleState, Wrench5, WrenchCommand
 from larc_common.topics import FRAME_BASE_LINK, FRAME_BASE_LINK_FSD, FRAME_ODOM, FRAME_ODOM_NED
 import numpy as np
-
-_NS_PER_S = 1_000_000_000
 
 
 class FrameError(ValueError):
@@ -162,18 +161,18 @@ def stamp(types: MessageTypes, t: float) -> Any:
     """``builtin_interfaces/Time`` for ``t`` seconds, rounded to the nanosecond."""
     if not math.isfinite(t) or t < 0.0:
         raise ValueError(f'cannot stamp time {t!r}: ROS time must be finite and non-negative')
-    sec, nanosec = divmod(round(t * _NS_PER_S), _NS_PER_S)
+    sec, nanosec = stamp_sec_nanosec(t)
     return types.Time(sec=sec, nanosec=nanosec)
 
 
 def seconds(time_msg: Any) -> float:
     """Seconds of a ``builtin_interfaces/Time``."""
-    return float(time_msg.sec) + float(time_msg.nanosec) * 1e-9
+    return seconds_from_sec_nanosec(time_msg.sec, time_msg.nanosec)
 
 
 def nanoseconds(time_msg: Any) -> int:
     """Integer nanoseconds of a ``builtin_interfaces/Time`` (bag timestamps use these)."""
-    return int(time_msg.sec) * _NS_PER_S + int(time_msg.nanosec)
+    return ns_from_sec_nanosec(time_msg.sec, time_msg.nanosec)
 
 
 def header(types: MessageTypes, t: float, frame_id: str) -> Any:

@@ -26,14 +26,13 @@ from typing import Any
 from larc_common import conversions as cv
 from larc_common import frames
 from larc_common.kinematics import angular_rates_in_ned, euler_rates_from_ned
+from larc_common.stamps import seconds_from_sec_nanosec, stamp_sec_nanosec
 from larc_common.topics import FRAME_BASE_LINK_FSD, FRAME_ODOM_NED
 from larc_guidance.trajectory import ReferenceSample, Trajectory
 
-_NS = 1_000_000_000
-
 
 def _duration(types: cv.MessageTypes, t: float) -> Any:
-    sec, nanosec = divmod(round(t * _NS), _NS)
+    sec, nanosec = stamp_sec_nanosec(t)
     return types.Duration(sec=sec, nanosec=nanosec)
 
 
@@ -100,7 +99,7 @@ def sample_from_reference_msg(msg: Any) -> tuple[float, ReferenceSample]:
         return (twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x,
                 twist.angular.y, twist.angular.z)
 
-    t = float(point.time_from_start.sec) + 1e-9 * float(point.time_from_start.nanosec)
+    t = seconds_from_sec_nanosec(point.time_from_start.sec, point.time_from_start.nanosec)
     return cv.seconds(msg.header.stamp), sample_from_reference_fields(
         t, (p.x, p.y, p.z, r.x, r.y, r.z, r.w), six(vel), six(acc))
 
