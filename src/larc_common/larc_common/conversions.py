@@ -249,8 +249,8 @@ def state_from_pose_twist(t: float, frame: str, child: str, position: frames.Vec
     return VehicleState(t=t, eta=eta, nu=nu)
 
 
-def wrench_msg(types: MessageTypes, t: float, force: tuple[float, float, float],
-               torque: tuple[float, float, float]) -> Any:
+def wrench_msg(types: MessageTypes, t: float, force: frames.Vector3,
+               torque: frames.Vector3) -> Any:
     """``geometry_msgs/WrenchStamped`` in ``base_link_fsd`` (forces [N], moments [N m])."""
     return types.WrenchStamped(
         header=header(types, t, FRAME_BASE_LINK_FSD),
@@ -337,7 +337,7 @@ def body_transform(types: MessageTypes, state: VehicleState) -> Any:
 
 
 def vector3_msg(types: MessageTypes, t: float, frame_id: str,
-                vector: tuple[float, float, float]) -> Any:
+                vector: frames.Vector3) -> Any:
     """``geometry_msgs/Vector3Stamped`` of ``vector`` in ``frame_id``."""
     return types.Vector3Stamped(header=header(types, t, frame_id),
                                 vector=types.Vector3(x=vector[0], y=vector[1], z=vector[2]))

@@ -18,6 +18,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from larc_common.frames import Vector3
 from larc_common.params import ParameterError, ParamSpec, ParamValue
 from larc_dynamics_ctrl.controller import DynamicController
 from larc_dynamics_ctrl.identification import RlsSettings
@@ -35,7 +36,6 @@ from larc_dynamics_ctrl.model import (
     PARAMETER_NAMES,
     PARAMETER_UNITS,
     ParameterSet,
-    Vector3,
 )
 
 NODE_NAME = 'larc_controller'

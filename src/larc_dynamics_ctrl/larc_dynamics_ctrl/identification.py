@@ -60,7 +60,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-from larc_dynamics_ctrl.model import KnownModel, ParameterSet, PER_CHANNEL, Vector3
+from larc_common.frames import Vector3
+from larc_dynamics_ctrl.model import KnownModel, ParameterSet, PER_CHANNEL
 
 
 @dataclass(frozen=True)

@@ -60,8 +60,9 @@ from dataclasses import dataclass
 import math
 from typing import Protocol
 
+from larc_common.frames import Vector3
 from larc_dynamics_ctrl.identification import ParameterEstimator, RlsSettings
-from larc_dynamics_ctrl.model import KnownModel, PARAMETER_NAMES, ParameterSet, Vector3
+from larc_dynamics_ctrl.model import KnownModel, PARAMETER_NAMES, ParameterSet
 
 
 def sampled_data_gain_limit(inertia: float, dt: float) -> float:

@@ -34,8 +34,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 import math
 
-Vector3 = tuple[float, float, float]
-"""One value per actuated channel, in the order (surge, pitch, yaw)."""
+from larc_common.frames import Vector3
 
 CHANNELS = ('surge', 'pitch', 'yaw')
 """The actuated channels, in the order of every 3-vector of this package."""

@@ -23,7 +23,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-from larc_dynamics_ctrl.model import KnownModel, ParameterSet, Vector3
+from larc_common.frames import Vector3
+from larc_dynamics_ctrl.model import KnownModel, ParameterSet
 
 DESIGN_SPEED = 9.7 * 2.0 * math.pi / 45.0
 """Route speed of the seed's side-wall helix, eq. (22) [m/s]."""

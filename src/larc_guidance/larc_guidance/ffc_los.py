@@ -73,13 +73,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-from larc_common.frames import wrap_to_pi
+from larc_common.frames import Vector3, wrap_to_pi
 from larc_common.kinematics import angular_velocity_in_frame, eta_rate, frame_from_ned_rows
 from larc_common.state import VehicleState
 from larc_guidance.profile import FeedforwardProfile
 from larc_guidance.trajectory import ReferenceSample
-
-Vector3 = tuple[float, float, float]
 
 
 @dataclass(frozen=True)

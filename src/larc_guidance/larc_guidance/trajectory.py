@@ -27,9 +27,8 @@ import math
 from pathlib import Path
 from typing import Protocol
 
+from larc_common.frames import Vector3
 import numpy as np
-
-Vector3 = tuple[float, float, float]
 
 
 class TrajectoryError(ValueError):
