@@ -160,13 +160,12 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
     ]
     if settings.vehicle:
         # Without the simulator nothing else ties the maritime frames to REP-105.
-        for name, parent, child, rotation in (
-                ('odom_to_odom_ned', 'odom', 'odom_ned', frames.Q_ENU_FROM_NED),
-                ('base_link_to_base_link_fsd', 'base_link', 'base_link_fsd',
-                 frames.Q_FLU_FROM_FSD)):
+        for parent, child, rotation in (
+                (topics.FRAME_ODOM, topics.FRAME_ODOM_NED, frames.Q_ENU_FROM_NED),
+                (topics.FRAME_BASE_LINK, topics.FRAME_BASE_LINK_FSD, frames.Q_FLU_FROM_FSD)):
             qx, qy, qz, qw = rotation
             processes.append(NodeProcess(
-                name, 'tf2_ros', 'static_transform_publisher',
+                f'{parent}_to_{child}', 'tf2_ros', 'static_transform_publisher',
                 arguments=('--frame-id', parent, '--child-frame-id', child, '--qx', repr(qx),
                            '--qy', repr(qy), '--qz', repr(qz), '--qw', repr(qw)),
                 requires=('tf2_ros',)))

@@ -1,6 +1,7 @@
 """The trial's node graph: one plan for run_sil.sh and the launch file, and rcl honouring it."""
 
 import ast
+import math
 from pathlib import Path
 
 from larc_bringup.stack import overrides_document, plan_stack, StackSettings
@@ -61,6 +62,14 @@ def test_vehicle_trial_has_no_simulator_and_waits_for_the_driver():
     assert trajectory['trial_start'] < 0.0 and trajectory['odometry_timeout'] > 0.0
     static = [p for p in plan.values() if p.executable == 'static_transform_publisher']
     assert [p.requires for p in static] == [('tf2_ros',), ('tf2_ros',)]
+    assert [p.name for p in static] == ['odom_to_odom_ned', 'base_link_to_base_link_fsd']
+    # The ENU -> NED and FLU -> FSD half turns, as numbers tf2_ros parses back exactly.
+    half = repr(math.sqrt(0.5))
+    assert [p.arguments for p in static] == [
+        ('--frame-id', 'odom', '--child-frame-id', 'odom_ned', '--qx', half, '--qy', half,
+         '--qz', '0.0', '--qw', '0.0'),
+        ('--frame-id', 'base_link', '--child-frame-id', 'base_link_fsd', '--qx', '1.0',
+         '--qy', '0.0', '--qz', '0.0', '--qw', '0.0')]
     assert list(plan)[-1] == 'larc_recorder'
     recorder = plan['larc_recorder'].overrides
     assert recorder['subscribe_last'] == ('auv/reference',)
