@@ -8,6 +8,7 @@ from larc_common.state import VehicleState, WrenchCommand
 import numpy as np
 import pytest
 from rosbags.typesys import get_typestore, Stores
+from scipy.spatial.transform import Rotation
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 TYPES = cv.message_types_from_typestore(STORE)
@@ -46,17 +47,18 @@ def test_odometry_round_trips_through_cdr() -> None:
 def test_odometry_orientation_is_the_zyx_attitude_in_ned() -> None:
     msg = cv.odometry_msg(TYPES, STATE)
     o = msg.pose.pose.orientation
-    nose = frames.rotate_vector((o.x, o.y, o.z, o.w), (1.0, 0.0, 0.0))
+    nose = Rotation.from_quat((o.x, o.y, o.z, o.w)).apply((1.0, 0.0, 0.0))
     theta, psi = STATE.eta[3], STATE.eta[4]
     # The nose points along (cos psi cos theta, sin psi cos theta, -sin theta) in NED.
-    assert nose == pytest.approx((math.cos(psi) * math.cos(theta),
-                                  math.sin(psi) * math.cos(theta), -math.sin(theta)))
+    assert tuple(nose) == pytest.approx((math.cos(psi) * math.cos(theta),
+                                         math.sin(psi) * math.cos(theta), -math.sin(theta)))
 
 
 def test_rep105_odometry_is_converted_to_ned_fsd() -> None:
     position, orientation = frames.pose_ned_fsd_to_enu_flu(
         STATE.eta[:3], frames.euler_zyx_to_quaternion(0.0, STATE.eta[3], STATE.eta[4]))
-    linear, angular = frames.twist_fsd_to_flu(STATE.nu[:3], (0.0, STATE.nu[3], STATE.nu[4]))
+    u, v, w, q, r = STATE.nu
+    linear, angular = (u, -v, -w), (0.0, -q, -r)  # FSD -> FLU: y and z flip
     msg = cv.odometry_msg(TYPES, STATE)
     msg.header.frame_id, msg.child_frame_id = 'odom', 'base_link'
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
@@ -102,7 +104,8 @@ def test_disturbance_and_clock_messages() -> None:
 
 def _matrix(t) -> np.ndarray:
     r = t.transform.rotation
-    return np.array(frames.quaternion_to_rotation_matrix((r.x, r.y, r.z, r.w)))
+    matrix: np.ndarray = Rotation.from_quat((r.x, r.y, r.z, r.w)).as_matrix()
+    return matrix
 
 
 def test_static_transforms_map_ned_and_fsd_axes_onto_enu_and_flu() -> None:
@@ -127,8 +130,7 @@ def test_body_transform_closes_the_tf_tree() -> None:
     odom = cv.odometry_msg(TYPES, STATE)
     o = odom.pose.pose.orientation
     via_body = _matrix(body) @ _matrix(base_link_fsd)
-    via_ned = _matrix(odom_ned) @ np.array(frames.quaternion_to_rotation_matrix(
-        (o.x, o.y, o.z, o.w)))
+    via_ned = _matrix(odom_ned) @ Rotation.from_quat((o.x, o.y, o.z, o.w)).as_matrix()
     np.testing.assert_allclose(via_body, via_ned, atol=1e-12)
     translation = body.transform.translation
     np.testing.assert_allclose([translation.x, translation.y, translation.z],

@@ -1,4 +1,9 @@
-"""Tests for larc_common.frames (NED/FSD <-> ENU/FLU conventions and quaternion helpers)."""
+"""
+Tests for larc_common.frames: NED/FSD <-> ENU/FLU conventions and quaternion helpers.
+
+scipy's ``Rotation`` is the independent oracle: quaternions in the same scalar-last order
+``(x, y, z, w)``, ZYX Euler angles as its intrinsic ``'ZYX'`` with ``[yaw, pitch, roll]``.
+"""
 
 import ast
 import math
@@ -7,10 +12,12 @@ import pathlib
 from larc_common import frames as fr
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 N_RANDOM = 300
 MAX_PITCH = math.pi / 2.0 - 0.01
 IDENTITY: fr.Quaternion = (0.0, 0.0, 0.0, 1.0)
+ORIGIN: fr.Vector3 = (0.0, 0.0, 0.0)
 
 # NED -> ENU axis permutation and FSD -> FLU axis flip, written down independently.
 M_ENU_FROM_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
@@ -18,37 +25,36 @@ M_FLU_FROM_FSD = np.diag([1.0, -1.0, -1.0])
 
 
 # --------------------------------------------------------------------------------------------
-# Independent reference helpers (numpy).
+# Independent reference helpers (scipy).
 # --------------------------------------------------------------------------------------------
-
-
-def rot_x(angle: float) -> np.ndarray:
-    """Elementary rotation about x by ``angle`` radians."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-
-
-def rot_y(angle: float) -> np.ndarray:
-    """Elementary rotation about y by ``angle`` radians."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def rot_z(angle: float) -> np.ndarray:
-    """Elementary rotation about z by ``angle`` radians."""
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def euler_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """Return the reference body-to-world matrix Rz(yaw) Ry(pitch) Rx(roll)."""
-    result: np.ndarray = rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
+    result: np.ndarray = Rotation.from_euler('ZYX', [yaw, pitch, roll]).as_matrix()
     return result
 
 
 def mat(q: fr.Quaternion) -> np.ndarray:
-    """Return the rotation matrix of ``q`` from the module under test as a numpy array."""
-    return np.array(fr.quaternion_to_rotation_matrix(q))
+    """Return the rotation matrix of ``q`` (any non-zero norm)."""
+    result: np.ndarray = Rotation.from_quat(q).as_matrix()
+    return result
+
+
+def rotate(q: fr.Quaternion, v: fr.Vector3) -> np.ndarray:
+    """Return ``R(q) v``."""
+    result: np.ndarray = Rotation.from_quat(q).apply(v)
+    return result
+
+
+def to_enu_flu(q_ned_fsd: fr.Quaternion) -> fr.Quaternion:
+    """Return the attitude of base_link in odom of an attitude of FSD in NED."""
+    return fr.pose_ned_fsd_to_enu_flu(ORIGIN, q_ned_fsd)[1]
+
+
+def to_ned_fsd(q_enu_flu: fr.Quaternion) -> fr.Quaternion:
+    """Return the attitude of FSD in NED of an attitude of base_link in odom."""
+    return fr.pose_enu_flu_to_ned_fsd(ORIGIN, q_enu_flu)[1]
 
 
 def random_quaternion(rng: np.random.Generator) -> fr.Quaternion:
@@ -239,113 +245,56 @@ def test_quaternion_to_euler_clamps_asin_argument() -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# Rotation matrices, rotation of vectors, composition and inversion.
+# Euler angles against the oracle.
 # --------------------------------------------------------------------------------------------
 
 
-def test_rotation_matrix_matches_elementary_rotations(rng: np.random.Generator) -> None:
-    """R(euler_zyx_to_quaternion(r, p, y)) == Rz(y) @ Ry(p) @ Rx(r)."""
+def test_oracle_is_the_zyx_product_of_elementary_rotations() -> None:
+    """The oracle's intrinsic 'ZYX' is Rz(yaw) Ry(pitch) Rx(roll); extrinsic 'zyx' is not."""
+    roll, pitch, yaw = 0.3, -0.4, 1.1
+    c, s = math.cos(roll), math.sin(roll)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    c, s = math.cos(pitch), math.sin(pitch)
+    ry = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    c, s = math.cos(yaw), math.sin(yaw)
+    rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    np.testing.assert_allclose(euler_matrix(roll, pitch, yaw), rz @ ry @ rx, atol=1e-15)
+    extrinsic = Rotation.from_euler('zyx', [yaw, pitch, roll]).as_matrix()
+    assert not np.allclose(extrinsic, rz @ ry @ rx)
+
+
+def test_euler_to_quaternion_matches_the_oracle(rng: np.random.Generator) -> None:
+    """euler_zyx_to_quaternion(r, p, y) is scipy's quaternion of Rz(y) Ry(p) Rx(r), w >= 0."""
     for _ in range(N_RANDOM):
         roll, pitch, yaw = random_euler(rng)
-        r = mat(fr.euler_zyx_to_quaternion(roll, pitch, yaw))
-        np.testing.assert_allclose(r, euler_matrix(roll, pitch, yaw), atol=1e-12)
+        q = fr.euler_zyx_to_quaternion(roll, pitch, yaw)
+        assert_canonical_unit(q)
+        expected = Rotation.from_euler('ZYX', [yaw, pitch, roll]).as_quat()
+        np.testing.assert_allclose(q, expected * math.copysign(1.0, expected[3]), atol=1e-15)
+        np.testing.assert_allclose(mat(q), euler_matrix(roll, pitch, yaw), atol=1e-12)
 
 
-def test_rotation_matrix_is_orthonormal(rng: np.random.Generator) -> None:
-    """The matrix is orthonormal with determinant +1, also for a non-unit input."""
+def test_quaternion_to_euler_matches_the_oracle(rng: np.random.Generator) -> None:
+    """Away from gimbal lock the angles are scipy's, for any unit quaternion."""
     for _ in range(N_RANDOM):
         q = random_quaternion(rng)
-        scale = float(rng.uniform(0.1, 10.0))
-        scaled = (scale * q[0], scale * q[1], scale * q[2], scale * q[3])
-        rows = fr.quaternion_to_rotation_matrix(scaled)
-        assert len(rows) == 3 and all(len(row) == 3 for row in rows)
-        r = np.array(rows)
-        np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
-        assert np.linalg.det(r) == pytest.approx(1.0, abs=1e-12)
-        np.testing.assert_allclose(r, mat(q), atol=1e-12)
+        yaw, pitch, roll = Rotation.from_quat(q).as_euler('ZYX')
+        if abs(pitch) > MAX_PITCH:
+            continue
+        got = fr.quaternion_to_euler_zyx(q)
+        assert got[1] == pytest.approx(pitch, abs=1e-9)
+        assert angle_diff(got[0], roll) < 1e-9 and angle_diff(got[2], yaw) < 1e-9
 
 
 def test_positive_ned_angles_have_marine_meaning() -> None:
     """In NED/FSD: yaw > 0 turns north -> east, pitch > 0 is nose-up, roll > 0 starboard down."""
     a = 0.3
-    nose = fr.rotate_vector(fr.euler_zyx_to_quaternion(0.0, 0.0, a), (1.0, 0.0, 0.0))
-    assert nose == pytest.approx((math.cos(a), math.sin(a), 0.0), abs=1e-12)  # east > 0
-    nose = fr.rotate_vector(fr.euler_zyx_to_quaternion(0.0, a, 0.0), (1.0, 0.0, 0.0))
-    assert nose == pytest.approx((math.cos(a), 0.0, -math.sin(a)), abs=1e-12)  # up
-    starboard = fr.rotate_vector(fr.euler_zyx_to_quaternion(a, 0.0, 0.0), (0.0, 1.0, 0.0))
-    assert starboard == pytest.approx((0.0, math.cos(a), math.sin(a)), abs=1e-12)  # down
-
-
-def test_rotate_vector_matches_matrix_product(rng: np.random.Generator) -> None:
-    """rotate_vector(q, v) == R(q) @ v, and the reference Euler matrix agrees."""
-    for _ in range(N_RANDOM):
-        roll, pitch, yaw = random_euler(rng)
-        q = fr.euler_zyx_to_quaternion(roll, pitch, yaw)
-        v = random_vector(rng)
-        rotated = fr.rotate_vector(q, v)
-        assert len(rotated) == 3
-        np.testing.assert_allclose(rotated, mat(q) @ np.array(v), atol=1e-10)
-        np.testing.assert_allclose(rotated, euler_matrix(roll, pitch, yaw) @ np.array(v),
-                                   atol=1e-10)
-        assert math.hypot(*rotated) == pytest.approx(math.hypot(*v), rel=1e-12)
-
-
-def test_rotate_vector_normalizes_quaternion(rng: np.random.Generator) -> None:
-    """A non-unit quaternion rotates like its normalized version (no scaling)."""
-    q = random_quaternion(rng)
-    v = random_vector(rng)
-    scaled = (2.5 * q[0], 2.5 * q[1], 2.5 * q[2], 2.5 * q[3])
-    np.testing.assert_allclose(fr.rotate_vector(scaled, v), fr.rotate_vector(q, v), atol=1e-12)
-
-
-def test_multiply_composes_like_matrices(rng: np.random.Generator) -> None:
-    """R(a * b) == R(a) @ R(b): b is applied first, then a."""
-    for _ in range(N_RANDOM):
-        a = random_quaternion(rng)
-        b = random_quaternion(rng)
-        ab = fr.quaternion_multiply(a, b)
-        assert_canonical_unit(ab)
-        np.testing.assert_allclose(mat(ab), mat(a) @ mat(b), atol=1e-12)
-        v = random_vector(rng)
-        np.testing.assert_allclose(fr.rotate_vector(ab, v),
-                                   fr.rotate_vector(a, fr.rotate_vector(b, v)), atol=1e-10)
-
-
-def test_multiply_order_and_identity() -> None:
-    """Known products: yaw then roll differs from roll then yaw; identity is neutral."""
-    qz = fr.euler_zyx_to_quaternion(0.0, 0.0, math.pi / 2)
-    qx = fr.euler_zyx_to_quaternion(math.pi / 2, 0.0, 0.0)
-    np.testing.assert_allclose(mat(fr.quaternion_multiply(qz, qx)),
-                               rot_z(math.pi / 2) @ rot_x(math.pi / 2), atol=1e-12)
-    np.testing.assert_allclose(mat(fr.quaternion_multiply(qx, qz)),
-                               rot_x(math.pi / 2) @ rot_z(math.pi / 2), atol=1e-12)
-    assert not np.allclose(mat(fr.quaternion_multiply(qz, qx)),
-                           mat(fr.quaternion_multiply(qx, qz)))
-    # Rz(yaw) Ry(pitch) Rx(roll) as a product of single-axis quaternions.
-    q = fr.quaternion_multiply(
-        fr.euler_zyx_to_quaternion(0.0, 0.0, 0.7),
-        fr.quaternion_multiply(fr.euler_zyx_to_quaternion(0.0, -0.4, 0.0),
-                               fr.euler_zyx_to_quaternion(1.1, 0.0, 0.0)),
-    )
-    assert q == pytest.approx(fr.euler_zyx_to_quaternion(1.1, -0.4, 0.7), abs=1e-12)
-    assert fr.quaternion_multiply(IDENTITY, qz) == pytest.approx(qz, abs=1e-15)
-    assert fr.quaternion_multiply(qz, IDENTITY) == pytest.approx(qz, abs=1e-15)
-
-
-def test_conjugate_inverts(rng: np.random.Generator) -> None:
-    """conj(q) is the inverse rotation: q * conj(q) = 1, R(conj(q)) = R(q)^T."""
-    for _ in range(N_RANDOM):
-        q = random_quaternion(rng)
-        qc = fr.quaternion_conjugate(q)
-        assert_canonical_unit(qc)
-        assert fr.quaternion_multiply(q, qc) == pytest.approx(IDENTITY, abs=1e-12)
-        assert fr.quaternion_multiply(qc, q) == pytest.approx(IDENTITY, abs=1e-12)
-        np.testing.assert_allclose(mat(qc), mat(q).T, atol=1e-12)
-        v = random_vector(rng)
-        np.testing.assert_allclose(fr.rotate_vector(qc, fr.rotate_vector(q, v)), v, atol=1e-10)
-    assert fr.quaternion_conjugate((0.1, -0.2, 0.3, 0.9)) == pytest.approx(
-        fr.normalize_quaternion((-0.1, 0.2, -0.3, 0.9)), abs=1e-15
-    )
+    nose = rotate(fr.euler_zyx_to_quaternion(0.0, 0.0, a), (1.0, 0.0, 0.0))
+    assert tuple(nose) == pytest.approx((math.cos(a), math.sin(a), 0.0), abs=1e-12)  # east
+    nose = rotate(fr.euler_zyx_to_quaternion(0.0, a, 0.0), (1.0, 0.0, 0.0))
+    assert tuple(nose) == pytest.approx((math.cos(a), 0.0, -math.sin(a)), abs=1e-12)  # up
+    starboard = rotate(fr.euler_zyx_to_quaternion(a, 0.0, 0.0), (0.0, 1.0, 0.0))
+    assert tuple(starboard) == pytest.approx((0.0, math.cos(a), math.sin(a)), abs=1e-12)
 
 
 # --------------------------------------------------------------------------------------------
@@ -414,15 +363,9 @@ def test_functions_reject_degenerate_quaternions() -> None:
         with pytest.raises(ValueError):
             fr.quaternion_to_euler_zyx(bad)
         with pytest.raises(ValueError):
-            fr.rotate_vector(bad, (1.0, 0.0, 0.0))
+            fr.pose_ned_fsd_to_enu_flu(ORIGIN, bad)
         with pytest.raises(ValueError):
-            fr.quaternion_to_rotation_matrix(bad)
-        with pytest.raises(ValueError):
-            fr.orientation_ned_fsd_to_enu_flu(bad)
-        with pytest.raises(ValueError):
-            fr.orientation_enu_flu_to_ned_fsd(bad)
-        with pytest.raises(ValueError):
-            fr.quaternion_multiply(bad, IDENTITY)
+            fr.pose_enu_flu_to_ned_fsd(ORIGIN, bad)
 
 
 # --------------------------------------------------------------------------------------------
@@ -441,8 +384,8 @@ def test_functions_reject_degenerate_quaternions() -> None:
 )
 def test_ned_enu_basis(ned: fr.Vector3, enu: fr.Vector3) -> None:
     """North, east and down map to ENU y, x and -z."""
-    assert fr.ned_to_enu(ned) == enu
-    assert fr.enu_to_ned(enu) == ned
+    assert fr.pose_ned_fsd_to_enu_flu(ned, IDENTITY)[0] == enu
+    assert fr.pose_enu_flu_to_ned_fsd(enu, IDENTITY)[0] == ned
 
 
 @pytest.mark.parametrize(
@@ -456,20 +399,19 @@ def test_ned_enu_basis(ned: fr.Vector3, enu: fr.Vector3) -> None:
 )
 def test_fsd_flu_basis(fsd: fr.Vector3, flu: fr.Vector3) -> None:
     """Forward stays, starboard becomes -left, down becomes -up."""
-    assert fr.fsd_to_flu(fsd) == flu
-    assert fr.flu_to_fsd(flu) == fsd
+    assert fr.twist_flu_to_fsd(flu, flu) == (fsd, fsd)
 
 
 def test_axis_maps_round_trip(rng: np.random.Generator) -> None:
     """The axis maps are involutions and agree with the independent matrices."""
     for _ in range(100):
         v = random_vector(rng)
-        assert fr.enu_to_ned(fr.ned_to_enu(v)) == v
-        assert fr.ned_to_enu(fr.enu_to_ned(v)) == v
-        assert fr.flu_to_fsd(fr.fsd_to_flu(v)) == v
-        assert fr.fsd_to_flu(fr.flu_to_fsd(v)) == v
-        np.testing.assert_allclose(fr.ned_to_enu(v), M_ENU_FROM_NED @ np.array(v), atol=0.0)
-        np.testing.assert_allclose(fr.fsd_to_flu(v), M_FLU_FROM_FSD @ np.array(v), atol=0.0)
+        enu = fr.pose_ned_fsd_to_enu_flu(v, IDENTITY)[0]
+        assert fr.pose_enu_flu_to_ned_fsd(enu, IDENTITY)[0] == v
+        assert fr.twist_flu_to_fsd(*fr.twist_flu_to_fsd(v, v)) == (v, v)
+        np.testing.assert_allclose(enu, M_ENU_FROM_NED @ np.array(v), atol=0.0)
+        np.testing.assert_allclose(fr.twist_flu_to_fsd(v, v)[0], M_FLU_FROM_FSD @ np.array(v),
+                                   atol=0.0)
 
 
 def test_static_transform_constants(rng: np.random.Generator) -> None:
@@ -481,9 +423,9 @@ def test_static_transform_constants(rng: np.random.Generator) -> None:
     np.testing.assert_allclose(mat(fr.Q_FLU_FROM_FSD), M_FLU_FROM_FSD, atol=1e-15)
     for _ in range(50):
         v = random_vector(rng)
-        np.testing.assert_allclose(fr.rotate_vector(fr.Q_ENU_FROM_NED, v), fr.ned_to_enu(v),
+        np.testing.assert_allclose(rotate(fr.Q_ENU_FROM_NED, v), M_ENU_FROM_NED @ np.array(v),
                                    atol=1e-12)
-        np.testing.assert_allclose(fr.rotate_vector(fr.Q_FLU_FROM_FSD, v), fr.fsd_to_flu(v),
+        np.testing.assert_allclose(rotate(fr.Q_FLU_FROM_FSD, v), M_FLU_FROM_FSD @ np.array(v),
                                    atol=1e-12)
 
 
@@ -511,15 +453,15 @@ KNOWN_ATTITUDES = [
 
 def assert_same_physical_attitude(q_ned_fsd: fr.Quaternion, q_enu_flu: fr.Quaternion) -> None:
     """Both attitudes point the body's forward, starboard and down axes the same way."""
-    forward_ned = fr.rotate_vector(q_ned_fsd, (1.0, 0.0, 0.0))
-    starboard_ned = fr.rotate_vector(q_ned_fsd, (0.0, 1.0, 0.0))
-    down_ned = fr.rotate_vector(q_ned_fsd, (0.0, 0.0, 1.0))
-    forward_enu = fr.rotate_vector(q_enu_flu, (1.0, 0.0, 0.0))
-    left_enu = fr.rotate_vector(q_enu_flu, (0.0, 1.0, 0.0))
-    up_enu = fr.rotate_vector(q_enu_flu, (0.0, 0.0, 1.0))
-    np.testing.assert_allclose(fr.ned_to_enu(forward_ned), forward_enu, atol=1e-12)
-    np.testing.assert_allclose(fr.ned_to_enu(starboard_ned), -np.array(left_enu), atol=1e-12)
-    np.testing.assert_allclose(fr.ned_to_enu(down_ned), -np.array(up_enu), atol=1e-12)
+    forward_ned = rotate(q_ned_fsd, (1.0, 0.0, 0.0))
+    starboard_ned = rotate(q_ned_fsd, (0.0, 1.0, 0.0))
+    down_ned = rotate(q_ned_fsd, (0.0, 0.0, 1.0))
+    forward_enu = rotate(q_enu_flu, (1.0, 0.0, 0.0))
+    left_enu = rotate(q_enu_flu, (0.0, 1.0, 0.0))
+    up_enu = rotate(q_enu_flu, (0.0, 0.0, 1.0))
+    np.testing.assert_allclose(M_ENU_FROM_NED @ forward_ned, forward_enu, atol=1e-12)
+    np.testing.assert_allclose(M_ENU_FROM_NED @ starboard_ned, -left_enu, atol=1e-12)
+    np.testing.assert_allclose(M_ENU_FROM_NED @ down_ned, -up_enu, atol=1e-12)
 
 
 @pytest.mark.parametrize(('ned_euler', 'enu_euler'), KNOWN_ATTITUDES)
@@ -529,7 +471,7 @@ def test_known_attitudes(
     """Known headings and tilts convert to the expected REP-103 Euler angles."""
     roll, pitch, yaw = ned_euler
     q_ned = fr.euler_zyx_to_quaternion(roll, pitch, yaw)
-    q_enu = fr.orientation_ned_fsd_to_enu_flu(q_ned)
+    q_enu = to_enu_flu(q_ned)
     assert_canonical_unit(q_enu)
 
     # The expected ENU angles follow the rule yaw_enu = pi/2 - yaw_ned, pitch flips sign.
@@ -548,22 +490,19 @@ def test_known_attitudes(
     # The nose direction in ENU computed by hand: (cos p sin y, cos p cos y, sin p).
     expected_nose = (math.cos(pitch) * math.sin(yaw), math.cos(pitch) * math.cos(yaw),
                      math.sin(pitch))
-    np.testing.assert_allclose(fr.rotate_vector(q_enu, (1.0, 0.0, 0.0)), expected_nose,
-                               atol=1e-12)
+    np.testing.assert_allclose(rotate(q_enu, (1.0, 0.0, 0.0)), expected_nose, atol=1e-12)
 
     # And back.
-    assert_same_rotation(fr.orientation_enu_flu_to_ned_fsd(q_enu), q_ned)
+    assert_same_rotation(to_ned_fsd(q_enu), q_ned)
 
 
 def test_known_quaternions() -> None:
     """Exact quaternions for the level, north-heading case in both directions."""
     s = math.sqrt(0.5)
     # Level and heading north: base_link is yawed by +pi/2 in odom.
-    assert fr.orientation_ned_fsd_to_enu_flu(IDENTITY) == pytest.approx((0.0, 0.0, s, s),
-                                                                        abs=1e-15)
+    assert to_enu_flu(IDENTITY) == pytest.approx((0.0, 0.0, s, s), abs=1e-15)
     # base_link level facing east (identity in odom) is FSD yawed by +pi/2 in NED.
-    assert fr.orientation_enu_flu_to_ned_fsd(IDENTITY) == pytest.approx((0.0, 0.0, s, s),
-                                                                        abs=1e-15)
+    assert to_ned_fsd(IDENTITY) == pytest.approx((0.0, 0.0, s, s), abs=1e-15)
 
 
 def test_orientation_conversion_matches_matrices(rng: np.random.Generator) -> None:
@@ -571,7 +510,7 @@ def test_orientation_conversion_matches_matrices(rng: np.random.Generator) -> No
     for _ in range(N_RANDOM):
         roll, pitch, yaw = random_euler(rng)
         q_ned = fr.euler_zyx_to_quaternion(roll, pitch, yaw)
-        q_enu = fr.orientation_ned_fsd_to_enu_flu(q_ned)
+        q_enu = to_enu_flu(q_ned)
         assert_canonical_unit(q_enu)
         expected = M_ENU_FROM_NED @ euler_matrix(roll, pitch, yaw) @ M_FLU_FROM_FSD.T
         np.testing.assert_allclose(mat(q_enu), expected, atol=1e-12)
@@ -586,10 +525,10 @@ def test_orientation_round_trip(rng: np.random.Generator) -> None:
     """NED/FSD -> ENU/FLU -> NED/FSD is the identity on canonical quaternions."""
     for _ in range(N_RANDOM):
         q = random_quaternion(rng)
-        back = fr.orientation_enu_flu_to_ned_fsd(fr.orientation_ned_fsd_to_enu_flu(q))
+        back = to_ned_fsd(to_enu_flu(q))
         assert_canonical_unit(back)
         assert_same_rotation(back, q)
-        forth = fr.orientation_ned_fsd_to_enu_flu(fr.orientation_enu_flu_to_ned_fsd(q))
+        forth = to_enu_flu(to_ned_fsd(q))
         assert_same_rotation(forth, q)
 
 
@@ -597,9 +536,9 @@ def test_orientation_conversions_are_involutions(rng: np.random.Generator) -> No
     """Both static rotations are half turns, so each conversion equals its inverse."""
     for _ in range(50):
         q = random_quaternion(rng)
-        a = fr.orientation_ned_fsd_to_enu_flu(q)
-        assert_same_rotation(a, fr.orientation_enu_flu_to_ned_fsd(q))
-        assert_same_rotation(fr.orientation_ned_fsd_to_enu_flu(a), q)
+        a = to_enu_flu(q)
+        assert_same_rotation(a, to_ned_fsd(q))
+        assert_same_rotation(to_enu_flu(a), q)
         # ... but it is not the identity map.
         assert abs(sum(x * y for x, y in zip(a, q, strict=True))) < 1.0 - 1e-6
 
@@ -610,16 +549,16 @@ def test_pose_round_trip(rng: np.random.Generator) -> None:
         position = random_vector(rng, scale=100.0)
         q = random_quaternion(rng)
         p_enu, q_enu = fr.pose_ned_fsd_to_enu_flu(position, q)
-        assert p_enu == fr.ned_to_enu(position)
-        assert q_enu == fr.orientation_ned_fsd_to_enu_flu(q)
+        assert p_enu == (position[1], position[0], -position[2])
+        assert q_enu == to_enu_flu(q)
         p_ned, q_ned = fr.pose_enu_flu_to_ned_fsd(p_enu, q_enu)
         assert p_ned == pytest.approx(position, abs=1e-12)
         assert_same_rotation(q_ned, q)
         # A point fixed on the hull lands at the same physical place in both worlds.
         offset_fsd = random_vector(rng, scale=2.0)
-        point_ned = np.array(position) + np.array(fr.rotate_vector(q, offset_fsd))
-        point_enu = np.array(p_enu) + np.array(fr.rotate_vector(q_enu, fr.fsd_to_flu(offset_fsd)))
-        np.testing.assert_allclose(fr.ned_to_enu(tuple(point_ned)), point_enu, atol=1e-10)
+        point_ned = np.array(position) + rotate(q, offset_fsd)
+        point_enu = np.array(p_enu) + rotate(q_enu, tuple(M_FLU_FROM_FSD @ offset_fsd))
+        np.testing.assert_allclose(M_ENU_FROM_NED @ point_ned, point_enu, atol=1e-10)
 
 
 def test_known_pose() -> None:
@@ -639,44 +578,42 @@ def test_twist_known_signs() -> None:
     """Surge/roll rate keep their sign; sway, heave, pitch and yaw rates flip."""
     u, v, w = 1.5, 0.2, 0.1  # forward, to starboard, downward (m/s)
     p, q, r = 0.05, 0.1, 0.3  # roll, pitch (nose-up), yaw (to starboard) rates (rad/s)
-    linear, angular = fr.twist_fsd_to_flu((u, v, w), (p, q, r))
-    assert linear == (u, -v, -w)
-    assert angular == (p, -q, -r)
-    assert angular[2] < 0.0  # turning to starboard is a negative (clockwise) FLU yaw rate
-    assert fr.twist_flu_to_fsd(linear, angular) == ((u, v, w), (p, q, r))
+    # Turning to starboard is a negative (clockwise) FLU yaw rate.
+    linear_flu, angular_flu = (u, -v, -w), (p, -q, -r)
+    assert fr.twist_flu_to_fsd(linear_flu, angular_flu) == ((u, v, w), (p, q, r))
 
 
 def test_twist_round_trip_and_world_consistency(rng: np.random.Generator) -> None:
     """Twists round trip, and the world-frame velocities agree after NED -> ENU."""
     for _ in range(N_RANDOM):
-        linear = random_vector(rng, scale=2.0)
-        angular = random_vector(rng, scale=1.0)
-        lin_flu, ang_flu = fr.twist_fsd_to_flu(linear, angular)
-        assert fr.twist_flu_to_fsd(lin_flu, ang_flu) == (linear, angular)
-        assert fr.twist_fsd_to_flu(*fr.twist_flu_to_fsd(linear, angular)) == (linear, angular)
+        lin_flu = random_vector(rng, scale=2.0)
+        ang_flu = random_vector(rng, scale=1.0)
+        linear, angular = fr.twist_flu_to_fsd(lin_flu, ang_flu)
+        assert fr.twist_flu_to_fsd(linear, angular) == (lin_flu, ang_flu)
         q_ned = random_quaternion(rng)
-        q_enu = fr.orientation_ned_fsd_to_enu_flu(q_ned)
-        np.testing.assert_allclose(fr.ned_to_enu(fr.rotate_vector(q_ned, linear)),
-                                   fr.rotate_vector(q_enu, lin_flu), atol=1e-10)
-        np.testing.assert_allclose(fr.ned_to_enu(fr.rotate_vector(q_ned, angular)),
-                                   fr.rotate_vector(q_enu, ang_flu), atol=1e-10)
+        q_enu = to_enu_flu(q_ned)
+        np.testing.assert_allclose(M_ENU_FROM_NED @ rotate(q_ned, linear),
+                                   rotate(q_enu, lin_flu), atol=1e-10)
+        np.testing.assert_allclose(M_ENU_FROM_NED @ rotate(q_ned, angular),
+                                   rotate(q_enu, ang_flu), atol=1e-10)
 
 
 def test_yaw_rate_changes_heading_consistently() -> None:
     """Integrating r > 0 for a short time increases NED yaw and decreases ENU yaw."""
     r, dt = 0.4, 0.01
     q_ned = fr.euler_zyx_to_quaternion(0.0, 0.0, 0.5)
-    _, angular_flu = fr.twist_fsd_to_flu((0.0, 0.0, 0.0), (0.0, 0.0, r))
-    # Body-frame angular velocity: q(t + dt) = q(t) * exp(omega dt / 2).
-    step_ned = fr.euler_zyx_to_quaternion(0.0, 0.0, r * dt)
-    step_flu = fr.euler_zyx_to_quaternion(0.0, 0.0, angular_flu[2] * dt)
-    q_ned_next = fr.quaternion_multiply(q_ned, step_ned)
-    q_enu_next = fr.quaternion_multiply(fr.orientation_ned_fsd_to_enu_flu(q_ned), step_flu)
+    angular_flu = (0.0, 0.0, -r)
+    assert fr.twist_flu_to_fsd((0.0, 0.0, 0.0), angular_flu)[1] == (0.0, 0.0, r)
+    # Body-frame angular velocity: R(t + dt) = R(t) exp(omega dt).
+    q_ned_next = tuple((Rotation.from_quat(q_ned)
+                        * Rotation.from_rotvec([0.0, 0.0, r * dt])).as_quat())
+    q_enu_next = tuple((Rotation.from_quat(to_enu_flu(q_ned))
+                        * Rotation.from_rotvec(np.array(angular_flu) * dt)).as_quat())
     assert fr.quaternion_to_euler_zyx(q_ned_next)[2] == pytest.approx(0.5 + r * dt, abs=1e-12)
     assert fr.quaternion_to_euler_zyx(q_enu_next)[2] == pytest.approx(
         math.pi / 2 - 0.5 - r * dt, abs=1e-12
     )
-    assert_same_rotation(fr.orientation_ned_fsd_to_enu_flu(q_ned_next), q_enu_next)
+    assert_same_rotation(to_enu_flu(q_ned_next), q_enu_next)
 
 
 # --------------------------------------------------------------------------------------------
