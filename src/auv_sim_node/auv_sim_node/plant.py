@@ -1,44 +1,11 @@
 """
 The 5-DOF plant of the underactuated torpedo AUV: seed eqs. (1)-(3), integrated by RK4.
 
-State ``eta = (x, y, z, theta, psi)`` (NED position [m], pitch and yaw [rad]) and
-``nu = (u, v, w, q, r)`` (FSD body velocities [m/s], pitch and yaw rates [rad/s]); inputs
-``tau = (tau1, tau2, tau3)`` (thrust [N], pitch and yaw moments [N m]) plus the disturbance
-``tau_d`` in all five channels.
-
-Kinematics, eq. (1): Fossen's ZYX rotation and attitude rates with zero roll::
-
-    x' = cos(psi) cos(theta) u - sin(psi) v + cos(psi) sin(theta) w
-    y' = sin(psi) cos(theta) u + cos(psi) v + sin(psi) sin(theta) w
-    z' = -sin(theta) u + cos(theta) w
-    theta' = q,   psi' = r / cos(theta)
-
-Dynamics, eq. (3)::
-
-    m11 u' = m22 v r - m33 w q - d_u u - d_uu |u| u - (W - B) sin(theta) + tau1 + tau_du
-    m22 v' = -m11 u r - d_v v - d_vv |v| v + tau_dv
-    m33 w' = m11 u q - d_w w - d_ww |w| w + (W - B) cos(theta) + tau_dw
-    m55 q' = (m33 - m11) u w - d_q q - d_qq |q| q - (z_G W - z_B B) sin(theta) + tau2 + tau_dq
-    m66 r' = -(m22 - m11) u v - d_r r - d_rr |r| r + tau3 + tau_dr
-
-Three corrections to the seed as printed, each checked by a test:
-
-1. Eq. (1), row 1, column 3 reads ``sin(psi) sin(theta)``; the rotation matrix has
-   ``cos(psi) sin(theta)`` there (the test builds ``Rz(psi) Ry(theta)`` independently).
-2. The quadratic damping terms are ``d |u| u``; the seed writes ``d |u|`` without the
-   velocity factor, which would be a constant-magnitude force, not damping.
-3. The hydrostatic force of a vehicle that is not exactly neutral, ``W - B``, acts along the
-   NED down axis: in the body frame it is ``-(W - B) sin(theta)`` in surge and
-   ``+(W - B) cos(theta)`` in heave (Fossen's g(eta)), where the seed prints
-   ``-(W - B) sin(theta)`` in heave and nothing in surge. With the seed's form the work done
-   by gravity would depend on the path; with this one, mechanical energy is conserved when
-   damping is removed (tested).
-
-The input is held constant over a step (zero-order hold), saturated to the actuator limits
-(Assumption 2) and optionally delayed by a first-order actuator lag, which is integrated
-exactly. The disturbance is evaluated at the RK4 stage times, so the scheme stays fourth
-order for smooth disturbances. Everything is plain floats: one step costs a few tens of
-microseconds in CPython, where small numpy arrays would cost several times more.
+``eta = (x, y, z, theta, psi)`` (NED [m], pitch and yaw [rad]), ``nu = (u, v, w, q, r)``
+(FSD [m/s], [rad/s]), input ``tau = (tau1, tau2, tau3)`` [N, N m, N m] held over a step,
+saturated and optionally lagged, plus the disturbance ``tau_d`` in all five channels. Three
+misprints of the seed are corrected (eq. (1), damping, hydrostatics; each tested). Equations,
+corrections and integration: ``src/auv_sim_node/doc/plant.md``.
 """
 
 from __future__ import annotations

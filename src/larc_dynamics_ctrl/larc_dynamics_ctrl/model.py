@@ -1,32 +1,12 @@
 """
 Parameter-affine model of the actuated channels (surge, pitch, yaw): seed eq. (9).
 
-The three actuated rows of eq. (3), with the simulator's corrected hydrostatics, are written
-as ``M nu_dot = Phi(nu, eta2) Theta + g0(eta2) + tau + tau_d`` per channel::
-
-    m11 u_dot = c_u (v r - w q) - d_u u - d_uu |u| u - (W - B) sin(theta) + tau1 + tau_du
-    m55 q_dot = c_q u w         - d_q q - d_qq |q| q - (z_G W - z_B B) sin(theta) + tau2 + ...
-    m66 r_dot = -c_r u v        - d_r r - d_rr |r| r + tau3 + tau_dr
-
-so per channel ``Phi_i = (coupling, -velocity, -|velocity| velocity)`` and
-``Theta_i = (c_i, d_i, d_ii)``: nine estimated coefficients (:data:`PARAMETER_NAMES`):
-
-* ``c_u = m22 = m33`` [kg], the Coriolis coefficient of surge, exact for a body of
-  revolution (the seed's hull has port-starboard and dorsal-ventral symmetry); for a hull
-  with ``m22 != m33`` the remainder ``(m22 - m33)(v r + w q) / 2`` is lumped uncertainty;
-* ``c_q = m33 - m11`` and ``c_r = m22 - m11`` [kg], the Munk moment coefficients, > 0 for a
-  slender hull (the destabilising moments of ``doc/vehicle_parameters.md``);
-* ``d_u, d_q, d_r`` linear [kg/s], [N m s] and ``d_uu, d_qq, d_rr`` quadratic [kg/m],
-  [N m s^2] damping.
-
-Known, not estimated (:class:`KnownModel`): the inertias including added mass
-``M = diag(m11, m55, m66)``, which the law multiplies by the desired acceleration and which
-the Lyapunov function of Sec. 3.3 takes as known; the hydrostatics
-``g0 = (-(W - B) sin(theta), -(z_G W - z_B B) sin(theta), 0)`` (weight, buoyancy and the
-ballast offset are measured on the bench); and the actuator limits. ``g0`` is the seed's
-``g(eta2)`` of eq. (2) moved to the right-hand side, ``g0 = -g``. The sway and heave
-dynamics, which enter only through the measured ``v`` and ``w``, and the disturbance
-``tau_d`` are left to the robust term.
+Per channel ``m_ii nu_dot_i = Phi_i Theta_i + g0_i + tau_i + tau_d,i`` (eq. (3) with the
+simulator's corrected hydrostatics), ``Phi_i = (coupling, -velocity, -|velocity| velocity)``
+and ``Theta_i = (c_i, d_i, d_ii)``: nine estimated coefficients (:data:`PARAMETER_NAMES`,
+:data:`PARAMETER_UNITS`). Known (:class:`KnownModel`): ``M = diag(m11, m55, m66)``, the
+hydrostatics ``g0 = -g(eta2)`` [N, N m] and the actuator limits. The choices:
+``src/larc_dynamics_ctrl/doc/controller.md``, section 1.
 """
 
 from __future__ import annotations

@@ -1,71 +1,13 @@
 """
 Feedforward-compensated line-of-sight guidance (FFC-LOS), seed Sec. 3.1, eqs. (5)-(8).
 
-The kinematic loop turns the vehicle's position error relative to the desired trajectory
-into the velocity setpoint ``(u_d, q_d, r_d)`` of the dynamic controller, and its time
-derivative.
-
-Errors (eq. (5)). With ``R_I^F = (Rz(psi_d) Ry(theta_d))^T`` the rotation from NED into the
-Serret-Frenet frame of the path (x along-track, y cross-track to starboard, z normal), the
-raw tracking error is ``e_raw = R_I^F (p - p_d)`` and guidance works on the adjusted error::
-
-    e = (x'_e, y'_e, z'_e) = e_raw + eta_ILC(t)
-
-**Sign convention of the feedforward (one place, here).** As printed, eq. (5) subtracts
-``eta_ILC`` from the error and eq. (8) adds it back inside the LOS angles, so the
-feedforward cancels out of the LOS angles and enters the feedback terms with the sign that,
-with eq. (4)'s positive learning gain, makes the next trial repeat the error more. This
-implementation *adds* ``eta_ILC`` to the error, once, and uses the adjusted error everywhere
-(LOS angles and feedback terms alike). With eq. (4)'s positive learning gain (the learner
-applies ``eta_ILC,j+1 = Q (eta_ILC,j + L_s e_raw,j)``, see :mod:`ilc_learner.update`), a
-vehicle that ran 0.1 m to starboard in
-trial j is made to believe it is further to starboard in trial j + 1, steers more to port,
-and the error shrinks (proved by the learner's convergence test and by
-``test_ffc_los.py``).
-
-LOS angles (eq. (8)), with look-ahead distances ``Delta_y``, ``Delta_z``::
-
-    psi_los   = atan(-y'_e / Delta_y)
-    theta_los = atan( z'_e / Delta_z)
-
-The seed prints ``atan(-z'_e / Delta_z)``; in NED with nose-up-positive pitch, a vehicle
-below the path (``z'_e > 0``) must pitch up, so the sign here is ``+`` (tested).
-
-Velocity setpoint (eq. (7), completed). The seed's ``r_d = -k_y y'_e - k_psi psi_e`` and
-``q_d = -k_z z'_e - k_theta theta_e`` lack the feedforward of the path's own turning rate,
-which leaves a steady cross-track error on every turn of the spiral, and its
-``u_d = U_d cos(psi_los) cos(theta_los)`` cannot remove an along-track error, which Table 3
-reports small. From the error kinematics (eq. (6)) and ``V = |e|^2 / 2 + (psi~^2 +
-theta~^2) / 2``::
-
-    psi~   = wrap(psi_rel - psi_los),  theta~ = theta_rel - theta_los
-    u_d = (U_d - k_x x'_e) / (cos(psi_los) cos(theta_los))        clamped to [u_min, u_max]
-    q_d = theta_d' + theta_los' - k_theta theta~ + k_z z'_e          clamped to +-q_max
-    r_d = cos(theta) (psi_d' + psi_los' - k_psi psi~ - k_y y'_e)    clamped to +-r_max
-
-where ``psi_rel = psi_e`` and ``theta_rel = theta_e`` are the attitude errors defined below
-(so sideslip and angle of attack are compensated), ``k_y y'_e`` and ``k_z z'_e`` are the
-seed's cross-track terms (they cancel the cross terms of ``V'``; ``+k_z`` where the seed
-prints ``-k_z``, for the same NED sign as ``theta_los``), and the LOS-angle rates
-are computed from the error kinematics with the measured velocity, never by differentiating
-a measured signal.
-
-Attitude errors (eq. (6), the metrics and the logs): the direction of the vehicle's velocity
-against the path angles, ``psi_e = wrap(chi - psi_d)`` and ``theta_e = gamma - theta_d`` in
-``(-pi, pi]``, where the course ``chi = psi + beta`` and the flight-path angle
-``gamma = theta - alpha`` include sideslip ``beta`` and angle of attack ``alpha``; exactly,
-they are the azimuth and elevation of ``R_I^F p'`` in the path frame. This is the seed's
-definition: eq. (6) has ``psi_e' = r / cos(theta) + beta' - psi_d'`` and
-``y'_e' = U sin(psi_e) cos(theta_e) - ...``, which hold for the velocity direction, not for
-the heading (a vehicle crabbing against a side current keeps its course on the path with its
-nose off it). Below ``min_course_speed`` the velocity direction is undefined and heading and
-pitch stand in for it.
-
-Desired acceleration. The controller needs ``d/dt (u_d, q_d, r_d)``; the raw commands are
-passed through a critically damped second-order command filter (natural frequency
-``filter_frequency``), integrated exactly, whose state is the published setpoint and whose
-derivative state is the published acceleration (command-filtered backstepping, Farrell et al.
-2009): no numerical differentiation anywhere.
+Position error against the path in, velocity setpoint ``(u_d, q_d, r_d)`` [m/s, rad/s] and
+its derivative out. Path-frame error ``e = R_I^F (p - p_d) + eta_ILC`` [m] (eq. (5); the
+feedforward is added once and used everywhere, the sign the learner's positive gain needs),
+LOS angles ``psi_los = atan(-y'_e / Delta_y)``, ``theta_los = atan(z'_e / Delta_z)`` [rad]
+(eq. (8), ``+`` for NED), eq. (7) completed with the path's turning rates, attitude errors
+of the velocity direction (eq. (6)), and an exact command filter for the derivative.
+Derivations, the seed's misprints and the gains: ``src/larc_guidance/doc/ffc_los.md``.
 """
 
 from __future__ import annotations
@@ -83,7 +25,7 @@ from larc_guidance.trajectory import ReferenceSample
 @dataclass(frozen=True)
 class GuidanceGains:
     """
-    Gains and limits of FFC-LOS (SI units, radians).
+    Gains and limits of FFC-LOS (SI units, radians; the choices: ``doc/ffc_los.md``).
 
     Attributes
     ----------
@@ -91,18 +33,9 @@ class GuidanceGains:
         Position error gains [1/s, rad/(s m), rad/(s m)]: the seed's
         ``K_p = diag(0.6, 0.6, 1.0)``.
     k_theta, k_psi
-        Flight-path and course error gains [1/s]. The seed gives none; 5.0 separates the
-        time scales of the cascade: the LOS convergence ``U_d / Delta`` = 0.68 1/s, the
-        attitude loop at 5 1/s, the command filter at 30 rad/s and the rate loop of the
-        controller (``K_D / m55`` ~ 160 rad/s), each a factor 5-7 above the one before.
-        The angle of attack and sideslip that the seed's heave and sway disturbances cause
-        (0.9-2 rad/s) then fall inside the attitude loop's bandwidth. With 1.0 the attitude
-        loop sits only 1.5x above the LOS loop and lets them through: on the seed scenario
-        (ARC, 30 % model error) the total MAE of Table 3 is 4.43 with 1.0 and 0.96 with 5.0
-        (``test/test_system.py`` keeps the ratio).
+        Flight-path and course error gains [1/s] (the seed gives none).
     lookahead_y, lookahead_z
-        LOS look-ahead distances ``Delta_y``, ``Delta_z`` [m]: 2.0 m, five hull lengths,
-        about 1.5 s of travel at the route speed.
+        LOS look-ahead distances ``Delta_y``, ``Delta_z`` [m].
     u_min, u_max
         Surge setpoint limits [m/s].
     q_max, r_max
@@ -110,8 +43,7 @@ class GuidanceGains:
     min_course_speed
         Below this speed [m/s] heading and pitch replace the velocity direction.
     filter_frequency
-        Natural frequency of the command filter [rad/s]: 30 rad/s, six times the attitude
-        gains (so its lag does not eat their phase margin) and five times below the rate loop.
+        Natural frequency of the command filter [rad/s].
 
     """
 
@@ -219,7 +151,7 @@ def attitude_errors(eta: tuple[float, ...], nu: tuple[float, ...], reference: Re
     Return ``(theta_e, psi_e)`` [rad]: the velocity direction against the path angles.
 
     ``psi_e`` is the course minus ``psi_d`` and ``theta_e`` the flight-path angle minus
-    ``theta_d`` (see the module docstring), wrapped to (-pi, pi]; below
+    ``theta_d`` (eq. (6), ``doc/ffc_los.md``), wrapped to (-pi, pi]; below
     ``min_course_speed`` [m/s] the pitch and heading errors stand in.
     """
     rows = frame_from_ned_rows(reference.theta_d, reference.psi_d)
