@@ -7,7 +7,7 @@ feedforward is added once and used everywhere, the sign the learner's positive g
 LOS angles ``psi_los = atan(-y'_e / Delta_y)``, ``theta_los = atan(z'_e / Delta_z)`` [rad]
 (eq. (8), ``+`` for NED), eq. (7) completed with the path's turning rates, attitude errors
 of the velocity direction (eq. (6)), and an exact command filter for the derivative.
-Derivations, the seed's misprints and the gains: ``src/larc_guidance/doc/ffc_los.md``.
+Derivations and the seed's misprints: ``src/larc_guidance/doc/ffc_los.md``.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from larc_guidance.trajectory import ReferenceSample
 @dataclass(frozen=True)
 class GuidanceGains:
     """
-    Gains and limits of FFC-LOS (SI units, radians; the choices: ``doc/ffc_los.md``).
+    Gains and limits of FFC-LOS (SI units, radians; the choices: ``doc/guidance.md``).
 
     Attributes
     ----------
