@@ -50,6 +50,12 @@ for file in config/auv_sim.yaml config/larc_guidance.yaml config/larc_dynamics_c
   test -f "ros2_ws/install/larc_bringup/share/larc_bringup/$file" \
     || { echo "colcon install lacks share/larc_bringup/$file" >&2; exit 1; }
 done
+# Each package's design notes (doc/*.md) go with it, as a ROS user finds them in share/.
+for doc in src/*/doc/*.md; do
+  package="${doc#src/}"; package="${package%%/*}"
+  test -f "ros2_ws/install/$package/share/$package/doc/${doc##*/}" \
+    || { echo "colcon install lacks share/$package/doc/${doc##*/}" >&2; exit 1; }
+done
 
 step 'compatibility: pytest on Ubuntu 24.04 versions (Python 3.12, numpy 1.26, scipy 1.11)'
 python312=''

@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'larc_guidance'
@@ -9,6 +11,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/doc', glob('doc/*.md')),
     ],
     install_requires=['setuptools', 'numpy>=1.26', 'scipy>=1.11'],
     python_requires='>=3.10',

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from larc_common import conversions as cv
 from larc_common import frames, topics
+from larc_common.stamps import stamp_ns
 from larc_common.state import VehicleState, Wrench5
 from larc_dynamics_ctrl.controller import (
     ControlOutput,
@@ -98,7 +99,7 @@ class LockstepRecorder:
         applied ``tau_d`` [N, N m].
         """
         write = self.bag.write_raw
-        stamp = round(t * 1e9)
+        stamp = stamp_ns(t)
         x, y, z, theta, psi = measured.eta
         u, v, w, q, r = measured.nu
         orientation = frames.euler_zyx_to_quaternion(0.0, theta, psi)

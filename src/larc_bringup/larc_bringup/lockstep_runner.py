@@ -22,13 +22,12 @@ from larc_bringup.lockstep_recording import LockstepRecorder
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
 from larc_common import conversions as cv
 from larc_common import frames, topics
+from larc_common.stamps import NS_PER_S, seconds_from_sec_nanosec, stamp_ns, stamp_sec_nanosec
 from larc_common.state import VehicleState
 from larc_dynamics_ctrl.config import controller_from_config
 from larc_guidance.ffc_los import FfcLosGuidance
 from larc_guidance.messages import reference_fields, sample_from_reference_fields
 from larc_guidance.trajectory import ReferenceSample, Trajectory
-
-_NS_PER_S = 1_000_000_000
 
 
 @dataclass(frozen=True)
@@ -152,16 +151,17 @@ def as_received(measured: VehicleState, trajectory: Trajectory
     the controller's step), attitudes are quaternions. Taking the same round trips here keeps
     the runner's trajectory bit-identical to the lockstep graph's (``doc/embedded.md``).
     """
-    ns = round(measured.t * _NS_PER_S)
-    sec, nanosec = divmod(ns, _NS_PER_S)
+    ns = stamp_ns(measured.t)
+    sec, nanosec = divmod(ns, NS_PER_S)
     x, y, z, theta, psi = measured.eta
     u, v, w, q, r = measured.nu
     received = cv.state_from_pose_twist(
-        float(sec) + float(nanosec) * 1e-9, topics.FRAME_ODOM_NED, topics.FRAME_BASE_LINK_FSD,
-        (x, y, z), frames.euler_zyx_to_quaternion(0.0, theta, psi), (u, v, w), (0.0, q, r))
+        seconds_from_sec_nanosec(sec, nanosec), topics.FRAME_ODOM_NED,
+        topics.FRAME_BASE_LINK_FSD, (x, y, z), frames.euler_zyx_to_quaternion(0.0, theta, psi),
+        (u, v, w), (0.0, q, r))
     sample = trajectory.sample(min(ns * 1e-9, trajectory.duration))
     transform, velocity, acceleration = reference_fields(sample)
-    dsec, dnanosec = divmod(round(sample.t * _NS_PER_S), _NS_PER_S)
-    reference = sample_from_reference_fields(float(dsec) + 1e-9 * float(dnanosec), transform,
+    dsec, dnanosec = stamp_sec_nanosec(sample.t)
+    reference = sample_from_reference_fields(seconds_from_sec_nanosec(dsec, dnanosec), transform,
                                              velocity, acceleration)
     return received, reference, ns * 1e-9

@@ -19,9 +19,9 @@ from __future__ import annotations
 import struct
 
 from larc_common.errors import UserError
+from larc_common.stamps import ns_from_sec_nanosec, seconds_from_sec_nanosec, stamp_sec_nanosec
 
 _ENCAPSULATION = b'\x00\x01\x00\x00'
-_NS_PER_S = 1_000_000_000
 
 
 class _Layout:
@@ -48,10 +48,6 @@ class _Layout:
         self.offset += len(raw)
 
 
-def _stamp(t: float) -> tuple[int, int]:
-    sec, nanosec = divmod(round(t * _NS_PER_S), _NS_PER_S)
-    return sec, nanosec
-
 
 def _header_tail(frame_id: str, then_align: int) -> tuple[bytes, int]:
     """Return the bytes after the stamp up to the first aligned field, and the offset."""
@@ -76,7 +72,7 @@ class StampedVectorsEncoder:
 
     def encode(self, t: float, *values: float) -> bytes:
         """Return the CDR bytes of the message stamped ``t`` [s] with ``values``."""
-        sec, nanosec = _stamp(t)
+        sec, nanosec = stamp_sec_nanosec(t)
         return _ENCAPSULATION + self._struct.pack(sec, nanosec, self._tail, *values)
 
 
@@ -87,7 +83,7 @@ class ClockEncoder:
 
     def encode(self, t: float) -> bytes:
         """Return the CDR bytes of the clock at ``t`` [s]."""
-        return _ENCAPSULATION + self._struct.pack(*_stamp(t))
+        return _ENCAPSULATION + self._struct.pack(*stamp_sec_nanosec(t))
 
 
 class OdometryEncoder:
@@ -107,7 +103,7 @@ class OdometryEncoder:
                angular: tuple[float, float, float],
                twist_covariance: tuple[float, ...]) -> bytes:
         """Return the CDR bytes; covariances are the 36 row-major values each."""
-        sec, nanosec = _stamp(t)
+        sec, nanosec = stamp_sec_nanosec(t)
         return _ENCAPSULATION + self._struct.pack(
             sec, nanosec, self._tail, *position, *orientation, *pose_covariance, *linear,
             *angular, *twist_covariance)
@@ -128,7 +124,7 @@ class TransformEncoder:
     def encode(self, t: float, translation: tuple[float, float, float],
                rotation: tuple[float, float, float, float]) -> bytes:
         """Return the CDR bytes of the transform stamped ``t`` [s]."""
-        sec, nanosec = _stamp(t)
+        sec, nanosec = stamp_sec_nanosec(t)
         return _ENCAPSULATION + self._struct.pack(self._head, sec, nanosec, self._tail,
                                                   *translation, *rotation)
 
@@ -157,8 +153,8 @@ class ReferenceEncoder:
     def encode(self, t: float, transform: tuple[float, ...], velocity: tuple[float, ...],
                acceleration: tuple[float, ...], time_from_start: float) -> bytes:
         """Return the CDR bytes; ``transform`` is translation + quaternion (x, y, z, w)."""
-        sec, nanosec = _stamp(t)
-        d_sec, d_nanosec = _stamp(time_from_start)
+        sec, nanosec = stamp_sec_nanosec(t)
+        d_sec, d_nanosec = stamp_sec_nanosec(time_from_start)
         return _ENCAPSULATION + self._struct.pack(
             sec, nanosec, self._tail, *transform, 1, *velocity, 1, *acceleration, d_sec,
             d_nanosec)
@@ -236,7 +232,7 @@ _D85 = struct.Struct('<85d')
 
 def _header(cursor: _Cursor) -> tuple[int, str]:
     sec, nanosec = cursor.unpack(_STAMP)
-    return int(sec) * _NS_PER_S + int(nanosec), cursor.string()  # type: ignore[call-overload]
+    return ns_from_sec_nanosec(sec, nanosec), cursor.string()  # type: ignore[arg-type]
 
 
 def decode_odometry(data: bytes | memoryview) -> tuple[int, str, str, tuple[float, ...]]:
@@ -295,7 +291,7 @@ def decode_reference(data: bytes | memoryview
         raise CdrLayoutError(f'reference with points/transforms/velocities/accelerations '
                              f'{counts}; expected one point with one of each')
     return (stamp, frame, transform, velocity, acceleration,
-            float(sec) + 1e-9 * float(nanosec))  # type: ignore[arg-type]
+            seconds_from_sec_nanosec(sec, nanosec))  # type: ignore[arg-type]
 
 
 def decode_vector3_stamped(data: bytes | memoryview) -> tuple[int, str, tuple[float, ...]]:
