@@ -48,7 +48,6 @@ class _Layout:
         self.offset += len(raw)
 
 
-
 def _header_tail(frame_id: str, then_align: int) -> tuple[bytes, int]:
     """Return the bytes after the stamp up to the first aligned field, and the offset."""
     layout = _Layout(offset=8)
