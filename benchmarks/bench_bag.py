@@ -13,7 +13,9 @@ from pathlib import Path
 import tempfile
 import time
 
-from larc_bringup.embedded import RECORDED_TOPICS, run_trial, TrialSettings
+from larc_bringup.lockstep_recording import RECORDED_TOPICS
+from larc_bringup.lockstep_runner import run_trial
+from larc_bringup.trial_inputs import TrialSettings
 from larc_common import topics
 from larc_recording.bag import BagRecorder
 from rosbags.rosbag2 import Reader
