@@ -15,7 +15,7 @@ from larc_bringup import cli
 from larc_bringup.graph import GraphError
 from larc_common.conversions import FrameError
 from larc_common.errors import UserError
-from larc_common.files import OutputExistsError
+from larc_common.files import OutputExistsError, OutputPathError
 from larc_common.params import ParameterError
 from larc_guidance.profile import ProfileError
 from larc_guidance.trajectory import TrajectoryError
@@ -25,9 +25,10 @@ import pytest
 
 USER_ERRORS = {
     ParameterError: ValueError, FrameError: ValueError, OutputExistsError: FileExistsError,
-    TrajectoryError: ValueError, ProfileError: ValueError, BagError: ValueError,
-    LearnError: ValueError, PlantError: RuntimeError, LockstepTimeoutError: RuntimeError,
-    GraphError: RuntimeError, OdometryTimeoutError: RuntimeError, CdrLayoutError: ValueError,
+    OutputPathError: ValueError, TrajectoryError: ValueError, ProfileError: ValueError,
+    BagError: ValueError, LearnError: ValueError, PlantError: RuntimeError,
+    LockstepTimeoutError: RuntimeError, GraphError: RuntimeError,
+    OdometryTimeoutError: RuntimeError, CdrLayoutError: ValueError,
 }
 PACKAGES = ('larc_common', 'auv_sim_node', 'larc_guidance', 'larc_dynamics_ctrl', 'ilc_learner',
             'larc_recording', 'larc_bringup')

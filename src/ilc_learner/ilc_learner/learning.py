@@ -16,7 +16,7 @@ from ilc_learner.trial import read_trial, Trial
 from ilc_learner.update import DEFAULT_LEAD_S, next_feedforward, QFilter
 from larc_common import topics
 from larc_common.errors import UserError
-from larc_common.files import OutputExistsError
+from larc_common.files import check_output_file
 from larc_common.params import load_parameters
 from larc_guidance.config import build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
 from larc_guidance.profile import FeedforwardProfile, load_profile, ProfileMetadata, save_profile
@@ -112,17 +112,15 @@ def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | No
 
     Raises
     ------
-    larc_common.files.OutputExistsError
-        If ``out`` exists and ``force`` is false (checked first).
+    larc_common.files.OutputExistsError, larc_common.files.OutputPathError
+        If ``out`` exists and ``force`` is false, or cannot be written (checked first).
     ilc_learner.trial.BagError, LearnError, larc_guidance.profile.ProfileError
         For a bag, a trial or a previous profile that cannot be learned from.
     larc_common.params.ParameterError
         For a bad guidance parameter file.
 
     """
-    if out.exists() and not force:
-        raise OutputExistsError(f'{out} exists; pass --force to overwrite it or choose '
-                                'another --out')
+    check_output_file(out, overwrite=force)
     trajectory = build_trajectory(load_parameters(GUIDANCE_SCHEMA, config, GUIDANCE_NODE))
     previous = None
     if previous_path is not None:

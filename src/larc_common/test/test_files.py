@@ -2,7 +2,12 @@
 
 from pathlib import Path
 
-from larc_common.files import OutputExistsError, write_atomically
+from larc_common.files import (
+    check_output_directory,
+    OutputExistsError,
+    OutputPathError,
+    write_atomically,
+)
 import pytest
 
 
@@ -30,3 +35,26 @@ def test_failed_write_leaves_nothing_behind(tmp_path: Path) -> None:
         write_atomically(target, broken, overwrite=True)
     assert target.read_text() == 'old'
     assert sorted(p.name for p in tmp_path.iterdir()) == ['out.txt']
+
+
+def test_refuses_a_missing_folder_and_a_directory_before_writing(tmp_path: Path) -> None:
+    called = []
+    with pytest.raises(OutputPathError, match=r'does not exist.*create the folder'):
+        write_atomically(tmp_path / 'no' / 'out.txt', called.append)
+    (tmp_path / 'folder').mkdir()
+    with pytest.raises(OutputPathError, match='is a directory; --force replaces files only'):
+        write_atomically(tmp_path / 'folder', called.append, overwrite=True)
+    assert called == [] and sorted(p.name for p in tmp_path.iterdir()) == ['folder']
+
+
+def test_a_directory_output_is_never_created_through_or_over_a_file(tmp_path: Path) -> None:
+    (tmp_path / 'file').write_text('keep')
+    with pytest.raises(OutputPathError, match='is a file; --force replaces directories only'):
+        check_output_directory(tmp_path / 'file', overwrite=True)
+    with pytest.raises(OutputPathError, match=r'is a file, so .* cannot be created'):
+        check_output_directory(tmp_path / 'file' / 'bag')
+    (tmp_path / 'bag').mkdir()
+    with pytest.raises(OutputExistsError, match='--force'):
+        check_output_directory(tmp_path / 'bag')
+    check_output_directory(tmp_path / 'bag', overwrite=True)
+    check_output_directory(tmp_path / 'runs' / 'k0')  # missing parents are the writer's job
