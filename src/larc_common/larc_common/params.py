@@ -150,7 +150,8 @@ def read_ros_parameter_file(path: str | Path, node_name: str) -> dict[str, Any]:
     try:
         text = path.read_text(encoding='utf-8')
     except OSError as exc:
-        raise ParameterError(f'cannot read parameter file {path}: {exc.strerror}') from exc
+        raise ParameterError(f'cannot read parameter file {path}: {exc.strerror}; give a ROS 2 '
+                             'parameter YAML file') from exc
     try:
         document = yaml.load(text, Loader=_RosYamlLoader)  # a SafeLoader: no object tags
     except yaml.YAMLError as exc:

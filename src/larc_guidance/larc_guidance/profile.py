@@ -183,8 +183,12 @@ def load_profile(path: str | Path) -> FeedforwardProfile:
     path = Path(path)
     try:
         lines = path.read_text(encoding='utf-8').splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ProfileError(f'cannot read profile {path}: {exc}') from exc
+    except OSError as exc:
+        raise ProfileError(f'cannot read profile {path}: {exc.strerror}; give a profile file '
+                           'that learn or campaign.sh wrote') from exc
+    except UnicodeDecodeError as exc:
+        raise ProfileError(f'cannot read profile {path}: not UTF-8 text ({exc.reason}); give '
+                           'a profile file that learn or campaign.sh wrote') from exc
     if not lines or lines[0].strip() != f'# {MAGIC}':
         raise ProfileError(f'{path} is not an ILC profile (its first line must be '
                            f'"# {MAGIC}")')
