@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
+import math
 import os
 from pathlib import Path
 import shutil
@@ -25,11 +26,16 @@ from larc_bringup.graph import GraphError, run_graph
 from larc_bringup.lockstep_runner import run_trial, TrialResult
 from larc_bringup.progress import TrialProgress
 from larc_bringup.report import reduction, table3, write_figures, write_table3
-from larc_bringup.stack import ODOMETRY_TIMEOUT_S, StackSettings
-from larc_bringup.trial_inputs import load_trial_inputs, model_error_overrides, TrialSettings
+from larc_bringup.stack import CONFIG_FILES, CONTROLLER_PARAMS, ODOMETRY_TIMEOUT_S, StackSettings
+from larc_bringup.trial_inputs import (
+    configured_controller_type,
+    load_trial_inputs,
+    model_error_overrides,
+    TrialSettings,
+)
 from larc_common.errors import UserError
-from larc_common.files import OutputExistsError
-from larc_common.params import load_parameters
+from larc_common.files import check_output_directory, OutputExistsError
+from larc_common.params import load_parameters, ParameterError
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
 from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
@@ -68,7 +74,66 @@ def _add_config_options(parser: argparse.ArgumentParser, model_error: float = 0.
                         help='overwrite outputs of an earlier run')
 
 
-def _settings(args: argparse.Namespace, controller: str, profile: Path | None,
+def _check_options(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Refuse option values no trial can fly (NaN, negative, empty window): argparse's exit 2."""
+    t0, t1 = args.window
+    if not (math.isfinite(t0) and math.isfinite(t1) and 0.0 <= t0 < t1):
+        parser.error(f'--window T0 T1 needs 0 <= T0 < T1 [s], got {t0:g} {t1:g}')
+    if not 0.0 <= args.model_error < 1.0:
+        parser.error(f'--model-error must be in [0, 1) (0.3: the model 30 % off), got '
+                     f'{args.model_error:g}')
+    rate = getattr(args, 'real_time_factor', None)
+    if rate is not None and not (math.isfinite(rate) and rate > 0.0):
+        parser.error(f'--real-time-factor must be a positive speed (1.0 = real time), got '
+                     f'{rate:g}')
+    timeout = getattr(args, 'driver_timeout', ODOMETRY_TIMEOUT_S)
+    if not (math.isfinite(timeout) and timeout > 0.0):
+        parser.error(f'--driver-timeout must be a positive time [s], got {timeout:g}')
+    gain = getattr(args, 'gain', DEFAULT_GAIN)
+    if not 0.0 < gain <= 2.0:
+        parser.error(f'--gain must be in (0, 2], got {gain:g}')
+
+
+def _check_inputs(args: argparse.Namespace, *, window: bool) -> None:
+    """
+    Refuse a bad ``--config-dir`` (or metrics window) before anything is flown or written.
+
+    Loads the parameter files as every trial will; with ``window``, also refuses a metrics
+    window that starts after the route ends, which would fail only after all the trials.
+
+    Raises
+    ------
+    larc_common.params.ParameterError
+        Naming the directory, the file or the window, and the fix.
+
+    """
+    config: Path = args.config_dir
+    wanted = ', '.join(CONFIG_FILES)
+    if not config.is_dir():
+        raise ParameterError(f'--config-dir {config} is not a directory; pass a directory '
+                             f'with {wanted}')
+    missing = [name for name in CONFIG_FILES if not (config / name).is_file()]
+    if missing:
+        lacking = ', '.join(missing)
+        raise ParameterError(f'--config-dir {config} lacks {lacking}; pass a directory with '
+                             f'{wanted}')
+    inputs = load_trial_inputs(_settings(args, None, None, None))
+    duration = inputs.trajectory.duration
+    if window and args.window[0] >= duration:
+        raise ParameterError(f'--window starts at {args.window[0]:g} s, after the route ends '
+                             f'({duration:.1f} s); choose T0 T1 within the route')
+
+
+def _controller(args: argparse.Namespace) -> str:
+    """Return the controller ``--controller`` names, or else the controller file's."""
+    if args.controller is not None:
+        return str(args.controller)
+    path = args.config_dir / CONTROLLER_PARAMS
+    return configured_controller_type(
+        load_parameters(CONTROLLER_SCHEMA, path, CONTROLLER_NODE), path)
+
+
+def _settings(args: argparse.Namespace, controller: str | None, profile: Path | None,
               bag: Path | None) -> TrialSettings:
     config: Path = args.config_dir
     return TrialSettings(
@@ -86,7 +151,7 @@ def _summary(label: str, result: TrialResult) -> str:
             + '/'.join(str(n) for n in result.saturated_steps))
 
 
-def _run(args: argparse.Namespace, label: str, controller: str, profile: Path | None,
+def _run(args: argparse.Namespace, label: str, controller: str | None, profile: Path | None,
          bag: Path, in_place: bool | None) -> TrialResult:
     settings = _settings(args, controller, profile, bag)
     if args.quiet:
@@ -153,7 +218,7 @@ def _resolve_backend(args: argparse.Namespace, prog: str) -> str:
     return backend
 
 
-def _fly(args: argparse.Namespace, backend: str, label: str, controller: str,
+def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | None,
          profile: Path | None, bag: Path, *, vehicle: bool = False,
          driver_timeout: float = ODOMETRY_TIMEOUT_S, in_place: bool | None = None) -> str:
     """Fly one trial with ``backend`` and return its summary line."""
@@ -161,13 +226,13 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str,
         return _summary(label, _run(args, label, controller, profile, bag, in_place))
     config: Path = args.config_dir
     # The ROS-free loader checks every file as the nodes will, before anything starts.
-    load_trial_inputs(_settings(args, controller, profile, None))
+    inputs = load_trial_inputs(_settings(args, controller, profile, None))
     if args.force and bag.exists():
         shutil.rmtree(bag)
     controller_values = load_parameters(CONTROLLER_SCHEMA, config / 'larc_dynamics_ctrl.yaml',
                                         CONTROLLER_NODE)
     settings = StackSettings(
-        config_dir=config, bag=bag, controller_type='arc' if controller == 'larc' else controller,
+        config_dir=config, bag=bag, controller_type=inputs.controller.controller_type,
         profile=profile, vehicle=vehicle, real_time_factor=args.real_time_factor,
         controller_overrides=model_error_overrides(controller_values, args.model_error),
         storage=args.storage, odometry_timeout=driver_timeout)
@@ -192,8 +257,9 @@ def trial_main(argv: list[str] | None = None) -> int:
                              'wall clock (see docs/vehicle_driver.md)')
     parser.add_argument('--driver-timeout', type=float, default=ODOMETRY_TIMEOUT_S,
                         help="--vehicle: wait this long for the driver's first odometry [s]")
-    parser.add_argument('--controller', choices=CONTROLLER_CHOICES, default='arc',
-                        help='larc needs --profile; arc is LARC at iteration 0')
+    parser.add_argument('--controller', choices=CONTROLLER_CHOICES, default=None,
+                        help='larc needs --profile; arc is LARC at iteration 0; default: '
+                             'controller_type of larc_dynamics_ctrl.yaml in --config-dir')
     parser.add_argument('--profile', type=Path, default=None,
                         help='ILC feedforward profile to fly with')
     parser.add_argument('--out', type=Path, required=True, help='bag directory to write')
@@ -203,12 +269,18 @@ def trial_main(argv: list[str] | None = None) -> int:
     if args.controller == 'larc' and args.profile is None:
         parser.error('--controller larc needs --profile (learn one with campaign.sh or '
                      '`learn`); without a profile use --controller arc')
+    _check_options(parser, args)
     try:
+        _check_inputs(args, window=False)
+        controller = _controller(args)
+        if controller == 'arc' and args.profile is not None:
+            controller = 'larc'
+        check_output_directory(args.out, overwrite=args.force)
         backend = _resolve_backend(args, 'run_sil')
         if args.vehicle and backend != 'ros':
             raise GraphError('--vehicle needs --backend ros (the embedded runner has no '
                              'vehicle driver)')
-        print(_fly(args, backend, args.controller.upper(), args.controller, args.profile,
+        print(_fly(args, backend, controller.upper(), controller, args.profile,
                    args.out, vehicle=args.vehicle, driver_timeout=args.driver_timeout))
     except UserError as exc:
         print(f'run_sil: {exc}', file=sys.stderr)
@@ -221,7 +293,9 @@ def campaign_main(argv: list[str] | None = None) -> int:
     """``larc_campaign``: trial -> learn -> trial ... for N learning iterations."""
     parser = argparse.ArgumentParser(
         prog='campaign.sh', description='Learning campaign: fly, learn from the bag, fly '
-        'again with the new profile, N times; prints the error after each iteration.',
+        'again with the new profile, N times; prints the error after each iteration. The '
+        'trials fly the controller_type of larc_dynamics_ctrl.yaml in --config-dir (arc: '
+        'LARC).',
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument('--iterations', type=int, default=3,
                         help='learning iterations N (N + 1 trials)')
@@ -239,18 +313,21 @@ def campaign_main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.iterations < 1:
         parser.error('--iterations must be at least 1')
+    _check_options(parser, args)
     out: Path = args.out
     guidance_config = args.config_dir / 'larc_guidance.yaml'
     profile: Path | None = None
     rows = []
     try:
+        _check_inputs(args, window=True)
+        check_output_directory(out, overwrite=True)  # its bags and profiles are checked each
         backend = _resolve_backend(args, 'campaign')
         for k in range(args.iterations + 1):
             if k == 0 and args.from_bag is not None:
                 bag = args.from_bag
             else:
                 bag = out / 'bags' / f'k{k}'
-                print(_fly(args, backend, f'trial k = {k}', 'arc', profile, bag))
+                print(_fly(args, backend, f'trial k = {k}', None, profile, bag))
             metrics = trial_metrics(read_trial(bag), tuple(args.window))
             rows.append((k, metrics['mae']['total'], metrics['mse']['total']))
             mae, mse = metrics['mae']['total'], metrics['mse']['total']
@@ -297,6 +374,9 @@ def compare_main(argv: list[str] | None = None) -> int:
                              'whose bag it learns from)')
     _add_config_options(parser, model_error=0.3)
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f'--jobs must be at least 1, got {args.jobs}')
+    _check_options(parser, args)
     chosen = {name.strip().upper() for name in args.controllers.split(',') if name.strip()}
     unknown = chosen - {'LARC', 'ARC', 'RC', 'PID'}
     if unknown or not chosen:
@@ -309,6 +389,8 @@ def compare_main(argv: list[str] | None = None) -> int:
     profile = out / 'profiles' / 'k1.profile.csv'
     start = time.perf_counter()
     try:
+        _check_inputs(args, window=True)
+        check_output_directory(out, overwrite=True)
         for path in [*bags.values(), profile, out / 'table3.json', out / 'fig4_paths.png']:
             if path.exists() and not args.force:
                 raise OutputExistsError(f'{path} exists; pass --force to overwrite it or '

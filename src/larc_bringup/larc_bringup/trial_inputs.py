@@ -41,7 +41,9 @@ class TrialSettings:
     Attributes
     ----------
     controller_type
-        ``arc``, ``rc`` or ``pid`` (LARC is ``arc`` with a profile).
+        ``arc``, ``rc`` or ``pid`` (LARC is ``arc`` with a profile); None flies the
+        ``controller_type`` of ``controller_config`` (``arc`` by default), so a command line
+        overrides the file only when the user asks it to.
     profile
         ILC feedforward profile, or None.
     bag
@@ -60,7 +62,7 @@ class TrialSettings:
 
     """
 
-    controller_type: str = 'arc'
+    controller_type: str | None = None
     profile: Path | None = None
     bag: Path | None = None
     sim_config: Path | None = None
@@ -112,7 +114,8 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
         For an unreadable profile.
 
     """
-    if settings.controller_type not in CONTROLLER_TYPES:
+    if settings.controller_type is not None and settings.controller_type not in \
+            CONTROLLER_TYPES:
         raise ParameterError(f'controller type {settings.controller_type!r} is unknown; use '
                              f'one of {CONTROLLER_TYPES}')
     sim = SimConfig.from_values(load_parameters(SIM_SCHEMA, settings.sim_config, SIM_NODE))
@@ -132,11 +135,36 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     profile = load_profile(settings.profile) if settings.profile is not None else None
     controller_values = load_parameters(CONTROLLER_SCHEMA, settings.controller_config,
                                         CONTROLLER_NODE)
+    configured = configured_controller_type(controller_values, settings.controller_config)
     controller = ControllerConfig.from_values({
         **controller_values, **model_error_overrides(controller_values, settings.model_error),
-        'controller_type': settings.controller_type})
+        'controller_type': settings.controller_type or configured})
     return TrialInputs(sim=sim, trajectory=trajectory, gains=build_gains(guidance_values),
                        profile=profile, controller=controller)
+
+
+def configured_controller_type(controller_values: Mapping[str, ParamValue],
+                               controller_config: Path | None) -> str:
+    """
+    Return the ``controller_type`` a controller parameter file sets, checked.
+
+    A file's unknown value is refused even when the trial overrides it: the same file
+    configures the controller node on the vehicle, where nothing overrides it.
+
+    Raises
+    ------
+    larc_common.params.ParameterError
+        Naming the file, if its ``controller_type`` is not one of :data:`CONTROLLER_TYPES`.
+
+    """
+    kind = controller_values['controller_type']
+    assert isinstance(kind, str)
+    if kind not in CONTROLLER_TYPES:
+        source = 'the defaults' if controller_config is None else str(controller_config)
+        choices = ', '.join(CONTROLLER_TYPES)
+        raise ParameterError(f'controller_type {kind!r} in {source} is unknown; write one of '
+                             f'{choices} there (LARC is arc with a profile)')
+    return kind
 
 
 def model_error_overrides(controller_values: Mapping[str, ParamValue],

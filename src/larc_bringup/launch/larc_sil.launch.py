@@ -24,7 +24,17 @@ from pathlib import Path
 from typing import Any
 
 from ament_index_python.packages import get_package_share_directory
-from larc_bringup.stack import CONFIG_FILES, CONTROLLER_TYPES, plan_stack, StackSettings
+from larc_bringup.stack import (
+    CONFIG_FILES,
+    CONTROLLER_PARAMS,
+    CONTROLLER_TYPES,
+    plan_stack,
+    StackSettings,
+)
+from larc_bringup.trial_inputs import configured_controller_type
+from larc_common.params import load_parameters
+from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
+from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
 from launch import LaunchDescription
 from launch.actions import (
     DeclareLaunchArgument,
@@ -51,9 +61,14 @@ def _settings(context: Any) -> StackSettings:
         if not (config_dir / name).is_file():
             raise RuntimeError(f'config_dir:={config_dir} lacks {name}; pass a directory '
                                'with ' + ', '.join(CONFIG_FILES))
+    controller = arg('controller')
+    if not controller:  # the controller file's own controller_type, refused if unknown
+        path = config_dir / CONTROLLER_PARAMS
+        controller = configured_controller_type(
+            load_parameters(CONTROLLER_SCHEMA, path, CONTROLLER_NODE), path)
     rate = arg('real_time_factor')
     profile = arg('profile')
-    return StackSettings(config_dir=config_dir, bag=out, controller_type=arg('controller'),
+    return StackSettings(config_dir=config_dir, bag=out, controller_type=controller,
                          profile=Path(profile) if profile else None,
                          vehicle=arg('use_sim') == 'false',
                          real_time_factor=float(rate) if rate else None)
@@ -86,8 +101,11 @@ def generate_launch_description() -> LaunchDescription:
     """Declare the arguments; the stack itself is planned when they are known."""
     config = os.path.join(get_package_share_directory('larc_bringup'), 'config')
     return LaunchDescription([
-        DeclareLaunchArgument('controller', default_value='arc', choices=CONTROLLER_TYPES,
-                              description='arc, rc or pid (LARC is arc with a profile)'),
+        DeclareLaunchArgument('controller', default_value='',
+                              choices=['', *CONTROLLER_TYPES],
+                              description='arc, rc or pid (LARC is arc with a profile); '
+                                          'empty: the controller_type of the controller '
+                                          'parameter file in config_dir'),
         DeclareLaunchArgument('profile', default_value='',
                               description='ILC feedforward profile; empty: none'),
         DeclareLaunchArgument('out', description='bag directory to record the trial into'),
