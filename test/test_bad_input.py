@@ -16,6 +16,7 @@ import shutil
 import subprocess
 import sys
 
+from auv_sim_node import demo
 from ilc_learner import cli as learn_cli
 from larc_bringup.cli import campaign_main, compare_main, trial_main
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
@@ -29,7 +30,8 @@ from rosbags.highlevel import AnyReader
 Main = Callable[[list[str]], int]
 PROGS: dict[str, tuple[Main, str]] = {
     'learn': (learn_cli.main, 'learn'), 'run_sil': (trial_main, 'run_sil.sh'),
-    'campaign': (campaign_main, 'campaign.sh'), 'compare': (compare_main, 'compare.sh')}
+    'campaign': (campaign_main, 'campaign.sh'), 'compare': (compare_main, 'compare.sh'),
+    'plant_demo': (demo.main, 'plant_demo')}
 
 
 @pytest.fixture(scope='module')
@@ -198,6 +200,16 @@ CASES = [
                              '--out', 'cmp'], 1,
                  ["controller_type 'mpc' in mpc/larc_dynamics_ctrl.yaml is unknown"],
                  id='compare-controller-file-unknown'),
+    # plant_demo
+    pytest.param('plant_demo', ['--out', 'a_file'], 1,
+                 ['a_file is a file; --force replaces directories only'],
+                 id='plant_demo-out-file'),
+    pytest.param('plant_demo', ['--out', 'a_file/demo'], 1,
+                 ['a_file is a file, so a_file/demo cannot be created'],
+                 id='plant_demo-out-parent-is-a-file'),
+    pytest.param('plant_demo', ['--yaw-rate', 'nan', '--out', 'demo'], 2,
+                 ['--yaw-rate must be a finite rate [rad/s], got nan'],
+                 id='plant_demo-yaw-rate-nan'),
 ]
 
 

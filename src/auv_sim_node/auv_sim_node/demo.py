@@ -23,7 +23,7 @@ import sys
 from auv_sim_node.config import build_plant, NODE_NAME, SCHEMA, SimConfig
 from auv_sim_node.plant import Plant
 from larc_common.errors import UserError
-from larc_common.files import OutputExistsError, write_atomically
+from larc_common.files import check_output_directory, OutputExistsError, write_atomically
 from larc_common.frames import wrap_to_pi
 from larc_common.params import load_parameters
 
@@ -134,9 +134,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not (math.isfinite(args.duration) and args.duration > 0.0):
         parser.error(f'--duration must be a positive number of seconds, got {args.duration}')
+    if not math.isfinite(args.yaw_rate):
+        parser.error(f'--yaw-rate must be a finite rate [rad/s], got {args.yaw_rate}')
     csv_path, png_path = args.out / 'trajectory.csv', args.out / 'plant_demo.png'
     try:
         config = SimConfig.from_values(load_parameters(SCHEMA, args.config, NODE_NAME))
+        check_output_directory(args.out, overwrite=True)  # its two files are checked below
         for path in (csv_path, png_path):
             if path.exists() and not args.force:
                 raise OutputExistsError(f'{path} exists; pass --force to overwrite it or '
