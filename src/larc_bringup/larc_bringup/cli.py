@@ -271,11 +271,11 @@ def trial_main(argv: list[str] | None = None) -> int:
                      '`learn`); without a profile use --controller arc')
     _check_options(parser, args)
     try:
+        check_output_directory(args.out, overwrite=args.force)
         _check_inputs(args, window=False)
         controller = _controller(args)
         if controller == 'arc' and args.profile is not None:
             controller = 'larc'
-        check_output_directory(args.out, overwrite=args.force)
         backend = _resolve_backend(args, 'run_sil')
         if args.vehicle and backend != 'ros':
             raise GraphError('--vehicle needs --backend ros (the embedded runner has no '
@@ -319,8 +319,8 @@ def campaign_main(argv: list[str] | None = None) -> int:
     profile: Path | None = None
     rows = []
     try:
-        _check_inputs(args, window=True)
         check_output_directory(out, overwrite=True)  # its bags and profiles are checked each
+        _check_inputs(args, window=True)
         backend = _resolve_backend(args, 'campaign')
         for k in range(args.iterations + 1):
             if k == 0 and args.from_bag is not None:
@@ -389,12 +389,12 @@ def compare_main(argv: list[str] | None = None) -> int:
     profile = out / 'profiles' / 'k1.profile.csv'
     start = time.perf_counter()
     try:
-        _check_inputs(args, window=True)
         check_output_directory(out, overwrite=True)
         for path in [*bags.values(), profile, out / 'table3.json', out / 'fig4_paths.png']:
             if path.exists() and not args.force:
                 raise OutputExistsError(f'{path} exists; pass --force to overwrite it or '
                                         'choose another --out')
+        _check_inputs(args, window=True)
         backend = _resolve_backend(args, 'compare')
         out.mkdir(parents=True, exist_ok=True)
         baselines = [name for name in ('ARC', 'RC', 'PID') if name in chosen]
