@@ -10,7 +10,6 @@ Two cases run through the installed console scripts, to prove no traceback reach
 
 from collections.abc import Callable
 import hashlib
-import os
 from pathlib import Path
 import shutil
 import subprocess
@@ -266,7 +265,7 @@ def test_console_scripts_print_no_traceback(script: str, argv: list[str], line: 
     before = _snapshot(workspace)
     executable = Path(sys.executable).parent / script
     done = subprocess.run([str(executable), *argv], cwd=workspace, capture_output=True,
-                          text=True, timeout=60, env={**os.environ, 'PYTHONWARNINGS': ''})
+                          text=True, timeout=60)
     assert (done.returncode, done.stderr, done.stdout) == (1, line + '\n', '')
     assert _snapshot(workspace) == before
 
