@@ -13,6 +13,7 @@ import sys
 import time
 
 from ilc_learner.learning import learn
+from ilc_learner.trial import TrialTopics
 from ilc_learner.update import DEFAULT_GAIN, DEFAULT_LEAD_S, Q_FILTERS, QFilter
 from larc_common.errors import UserError
 
@@ -46,6 +47,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--dt', type=float, default=0.01,
                         help='time step of the profile grid [s]')
     parser.add_argument('--force', action='store_true', help='overwrite --out if it exists')
+    parser.add_argument('--namespace', default='',
+                        help='namespace the bag recorded the topics under (NS: /NS/auv/odometry, '
+                             '/NS/auv/reference); default: the one topic ending in '
+                             '/auv/odometry, ... (docs/vehicle_bags.md)')
+    parser.add_argument('--odometry-topic', default=None,
+                        help="the driver's nav_msgs/Odometry topic, if not auv/odometry "
+                             '(odom_ned/base_link_fsd or REP-105 odom/base_link)')
+    parser.add_argument('--reference-topic', default=None,
+                        help='the trajectory_msgs/MultiDOFJointTrajectory reference topic, if '
+                             'not auv/reference')
     return parser
 
 
@@ -64,7 +75,9 @@ def main(argv: list[str] | None = None) -> int:
         profile, metrics = learn(args.bag, args.out, previous_path=args.previous,
                                  config=args.config, gain=args.gain,
                                  q_filter=QFilter(args.q_filter), dt=args.dt,
-                                 force=args.force, lead=args.lead)
+                                 force=args.force, lead=args.lead,
+                                 names=TrialTopics(args.namespace, args.odometry_topic,
+                                                   args.reference_topic))
     except UserError as exc:
         print(f'learn: {exc}', file=sys.stderr)
         return 1

@@ -12,7 +12,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ilc_learner.metrics import DEFAULT_WINDOW, trial_metrics
-from ilc_learner.trial import read_trial, Trial
+from ilc_learner.trial import CONTRACT_TOPICS, read_trial, Trial, TrialTopics
 from ilc_learner.update import DEFAULT_LEAD_S, next_feedforward, QFilter
 from larc_common import topics
 from larc_common.errors import UserError
@@ -79,8 +79,8 @@ def check_trial(trial: Trial, trajectory: Trajectory, previous: FeedforwardProfi
 
 def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | None,
           gain: float, q_filter: QFilter, dt: float, force: bool,
-          lead: float = DEFAULT_LEAD_S, window: tuple[float, float] = DEFAULT_WINDOW
-          ) -> tuple[FeedforwardProfile, dict[str, float]]:
+          lead: float = DEFAULT_LEAD_S, window: tuple[float, float] = DEFAULT_WINDOW,
+          names: TrialTopics = CONTRACT_TOPICS) -> tuple[FeedforwardProfile, dict[str, float]]:
     """
     Learn the next profile from ``bag``, write it to ``out`` and return it with its metrics.
 
@@ -103,6 +103,8 @@ def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | No
         Time step of the profile grid [s].
     window
         Trial time [s] over which the recorded Table 3 metrics are computed.
+    names
+        Where the bag holds the trial's topics (a vehicle's namespace or topic names).
 
     Returns
     -------
@@ -128,7 +130,7 @@ def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | No
     if previous_path is not None:
         previous = load_profile(previous_path)
         previous.require_trajectory(trajectory.trajectory_id, source=str(previous_path))
-    trial = read_trial(bag, duration=trajectory.duration)
+    trial = read_trial(bag, duration=trajectory.duration, names=names)
     check_trial(trial, trajectory, previous, coverage_slack=max(0.05, 5.0 * dt))
     metrics = trial_metrics(trial, window) if trial.t[-1] >= window[0] else {}
     times, offsets = next_feedforward(trial, previous, duration=trajectory.duration,

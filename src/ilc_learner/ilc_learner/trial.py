@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from bisect import bisect_right
 from dataclasses import dataclass
+import math
 from pathlib import Path
 from typing import Any
 
@@ -70,27 +71,75 @@ class Trial:
         return error
 
 
-def _find_topic(reader: Reader, spec: topics.TopicSpec, path: Path, *,
+@dataclass(frozen=True)
+class TrialTopics:
+    """
+    Where a bag holds the trial's topics.
+
+    ``namespace`` qualifies the contract's names (``NS`` gives ``/NS/auv/odometry``,
+    ``/NS/auv/reference``, ``/NS/auv/guidance/feedforward``); ``odometry`` and ``reference``
+    name a topic outright (a driver's own odometry topic), before the namespace. With
+    neither, each topic is the one whose name ends in the contract's (``/auv/odometry``
+    under any namespace), as long as the bag holds one.
+    """
+
+    namespace: str = ''
+    odometry: str | None = None
+    reference: str | None = None
+
+    def name(self, spec: topics.TopicSpec) -> str | None:
+        """Return the exact topic name for ``spec``, or None to match by suffix."""
+        explicit = {topics.ODOMETRY.name: self.odometry,
+                    topics.REFERENCE.name: self.reference}.get(spec.name)
+        if explicit:
+            return '/' + explicit.lstrip('/')
+        if self.namespace.strip('/'):
+            return topics.absolute_name(spec, self.namespace)
+        return None
+
+
+CONTRACT_TOPICS = TrialTopics()
+"""The contract's topic names under any namespace: what our recorders write."""
+
+
+def _holdings(reader: Reader) -> str:
+    found = ', '.join(sorted({f'{c.topic} ({c.msgtype})' for c in reader.connections}))
+    return found or 'no topics'
+
+
+def _find_topic(reader: Reader, spec: topics.TopicSpec, path: Path, *, name: str | None,
                 required: bool) -> Any:
-    suffix = '/' + spec.name.lstrip('/')
-    matches = [c for c in reader.connections if c.topic.endswith(suffix)]
+    if name is not None:
+        matches = [c for c in reader.connections if c.topic == name]
+        wanted = name
+    else:
+        wanted = '/' + spec.name.lstrip('/')
+        matches = [c for c in reader.connections if c.topic.endswith(wanted)]
     if not matches:
         if not required:
             return None
-        found = ', '.join(sorted({f'{c.topic} ({c.msgtype})' for c in reader.connections}))
-        raise BagError(f'{path} has no {suffix} topic; it holds: ' + (found or 'no topics'))
+        hint = ('' if name is None else
+                '; pass --namespace, --odometry-topic or --reference-topic to name the ones '
+                'recorded')
+        raise BagError(f'{path} has no {wanted} topic; it holds: {_holdings(reader)}{hint}')
     if {c.topic for c in matches} != {matches[0].topic}:
         names = ', '.join(sorted({c.topic for c in matches}))
-        raise BagError(f'{path} has several {suffix} topics ({names}); record one '
-                       'vehicle per bag')
+        raise BagError(f'{path} has several {wanted} topics ({names}); record one '
+                       'vehicle per bag, or pick one with --namespace')
     if matches[0].msgtype != spec.msgtype:
         raise BagError(f'{path}: {matches[0].topic} is {matches[0].msgtype}, expected '
-                       f'{spec.msgtype}')
+                       f'{spec.msgtype}; it holds: {_holdings(reader)}')
     return matches
 
 
+def _ros_time(stamp_ns: int) -> str:
+    seconds, nanoseconds = divmod(stamp_ns, 1_000_000_000)
+    return f'{seconds}.{nanoseconds:09d} s'
+
+
 def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
-               max_gap: float = 0.5, duration: float | None = None) -> Trial:
+               max_gap: float = 0.5, duration: float | None = None,
+               names: TrialTopics = CONTRACT_TOPICS) -> Trial:
     """
     Read a trial from a bag directory.
 
@@ -111,47 +160,68 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
     duration
         Length of the route [s]: odometry after the last reference is paired up to this
         trial time. None ends the trial at the last reference.
+    names
+        Where the bag holds the topics (a namespace, a driver's odometry topic).
 
     Raises
     ------
     BagError
-        If ``path`` is not a bag, is corrupt or truncated, lacks the topics, or has gaps
-        (in the odometry, or in the references for the odometry inside the trial).
+        If ``path`` is not a bag, is corrupt or truncated, lacks the topics, has odometry in
+        an unknown frame or with NaN or inf inside the trial, or has gaps (in the odometry,
+        or in the references for the odometry inside the trial).
 
     """
     path = Path(path)
     if not (path / 'metadata.yaml').is_file():
         raise BagError(f'{path} is not a rosbag2 directory (no metadata.yaml); give the '
                        'directory that ros2 bag record or the runner wrote')
-    odometry: list[VehicleState] = []
-    references: list[tuple[float, ReferenceSample]] = []
-    feedforward: list[tuple[float, tuple[float, ...]]] = []
+    # Stamps stay integer nanoseconds until they are taken relative to the first reference:
+    # float seconds at a wall-clock epoch (1.7e9 s) resolve only 238 ns.
+    odometry: list[tuple[int, VehicleState | None]] = []
+    references: list[tuple[int, ReferenceSample]] = []
+    feedforward: list[tuple[int, tuple[float, ...]]] = []
+    odom_topic = names.name(topics.ODOMETRY) or topics.ODOMETRY.name
     try:
         with Reader(path) as reader:
-            odom_c = _find_topic(reader, topics.ODOMETRY, path, required=True)
-            ref_c = _find_topic(reader, topics.REFERENCE, path, required=True)
-            ff_c = _find_topic(reader, topics.FEEDFORWARD, path, required=False)
+            odom_c = _find_topic(reader, topics.ODOMETRY, path, required=True,
+                                 name=names.name(topics.ODOMETRY))
+            ref_c = _find_topic(reader, topics.REFERENCE, path, required=True,
+                                name=names.name(topics.REFERENCE))
+            ff_c = _find_topic(reader, topics.FEEDFORWARD, path, required=False,
+                               name=names.name(topics.FEEDFORWARD))
+            odom_topic = odom_c[0].topic
             wanted = odom_c + ref_c + (ff_c or [])
             kinds = {c.id: c.msgtype for c in wanted}
             odom_type, ref_type = topics.ODOMETRY.msgtype, topics.REFERENCE.msgtype
-            # The fast CDR decoders: message objects would cost most of the time.
+            # The fast CDR decoders: message objects would cost most of the time. They read
+            # both frame pairs; the conversion is state_from_pose_twist's.
             for connection, _, data in reader.messages(connections=wanted):
                 msgtype = kinds[connection.id]
                 if msgtype == odom_type:
                     stamp, frame, child, v = cdr.decode_odometry(data)
-                    odometry.append(cv.state_from_pose_twist(
-                        stamp * 1e-9, frame, child, (v[0], v[1], v[2]), (v[3], v[4], v[5], v[6]),
-                        (v[43], v[44], v[45]), (v[46], v[47], v[48])))
+                    fields = (v[0:3], v[3:7], v[43:46], v[46:49])
+                    if not all(math.isfinite(x) for part in fields for x in part):
+                        odometry.append((stamp, None))
+                        continue
+                    try:
+                        odometry.append((stamp, cv.state_from_pose_twist(
+                            stamp * 1e-9, frame, child, (v[0], v[1], v[2]),
+                            (v[3], v[4], v[5], v[6]), (v[43], v[44], v[45]),
+                            (v[46], v[47], v[48]))))
+                    except cv.FrameError as exc:
+                        raise BagError(f'{path}: {odom_topic} at {_ros_time(stamp)}: {exc}') \
+                            from exc
                 elif msgtype == ref_type:
                     stamp, frame, transform, vel, acc, t = cdr.decode_reference(data)
                     if frame != topics.FRAME_ODOM_NED:
-                        raise cv.FrameError(f'reference in frame {frame!r}: expected '
-                                            f'{topics.FRAME_ODOM_NED!r}')
-                    references.append((stamp * 1e-9,
+                        raise BagError(f'{path}: {ref_c[0].topic} at {_ros_time(stamp)} is in '
+                                       f'frame {frame!r}, expected {topics.FRAME_ODOM_NED!r}; '
+                                       "record the stack's own trajectory publisher")
+                    references.append((stamp,
                                        sample_from_reference_fields(t, transform, vel, acc)))
                 else:
                     stamp, _, vector = cdr.decode_vector3_stamped(data)
-                    feedforward.append((stamp * 1e-9, vector))
+                    feedforward.append((stamp, vector))
     except BagError:
         raise
     except (ReaderError, cdr.CdrLayoutError, cv.FrameError, ValueError, KeyError, IndexError,
@@ -161,33 +231,45 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
     if len(odometry) < 2 or not references:
         raise BagError(f'{path} holds {len(odometry)} odometry and {len(references)} '
                        'reference messages; a trial needs both throughout')
-    # Sorting is stable and the dict keeps the last value of a key: one message per stamp,
-    # the last recorded.
-    odometry = list({state.t: state
-                     for state in sorted(odometry, key=lambda state: state.t)}.values())
+    # Out of order or twice: sorting by header stamp is stable and the dict keeps the last
+    # value of a key, so one message per stamp, the last recorded.
+    odometry = list({stamp: state for stamp, state in
+                     sorted(odometry, key=lambda item: item[0])}.items())
     references.sort(key=lambda item: item[0])
+    origin = references[0][0]
+
+    def since_origin(stamp: int) -> float:
+        return (stamp - origin) * 1e-9
+
     ref_stamps = [stamp for stamp, _ in references]
     last = len(references) - 1
     rows: list[tuple[float, ...]] = []
     unpaired: list[float] = []
-    for state in odometry:
-        index = bisect_right(ref_stamps, state.t + 1e-9) - 1
+    for stamp, state in odometry:
+        index = bisect_right(ref_stamps, stamp + 1) - 1
         if index < 0:
             continue
         ref_stamp, sample = references[index]
-        reference = reference_for(state.t, ref_stamp, sample, max_reference_age)
-        if index == last and state.t > ref_stamp + 1e-9:
+        # The age from the integer stamps, exact at any epoch.
+        reference = reference_for((stamp - ref_stamp) * 1e-9, 0.0, sample, max_reference_age)
+        if index == last and stamp > ref_stamp + 1:
             # Past the last reference: the tail of a route whose last reference fell a
             # fraction of a step short of its end, or the recording after the route.
             if reference is None or duration is None or reference.t > duration:
                 continue
-        elif reference is None:
-            unpaired.append(state.t)
+        if state is None:
+            raise BagError(f'{path}: {odom_topic} holds NaN or inf in the message stamped '
+                           f'{_ros_time(stamp)} ({since_origin(stamp):.2f} s after the first '
+                           f'{topics.REFERENCE.name}), inside the trial; the trial cannot be '
+                           'learned from: fix the odometry the driver publishes and fly the '
+                           'trial again')
+        if reference is None:
+            unpaired.append(since_origin(stamp))
             continue
         error = serret_frenet_error(state.eta[:3], reference)
         theta_e, psi_e = attitude_errors(state.eta, state.nu, reference)
         rows.append((reference.t, *state.eta[:3], *reference.position, *error, theta_e,
-                     psi_e, state.t))
+                     psi_e, since_origin(stamp)))
     if len(rows) < 2:
         raise BagError(f'{path}: no odometry message has a reference within '
                        f'{max_reference_age} s; were both recorded in the same run?')
@@ -200,16 +282,16 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
         cause = (f'{missing} odometry messages there have no {topics.REFERENCE.name} within '
                  f'{max_reference_age} s' if missing else 'no odometry was recorded there')
         raise BagError(f'{path} has a {gaps[at]:.2f} s gap in the paired odometry at trial '
-                       f'time {table[at, 0]:.2f} s (limit {max_gap} s; {cause}); the trial '
-                       'cannot be learned from')
+                       f'time {table[at, 0]:.2f} s (limit {max_gap} s; {cause}), up to '
+                       f'{table[at + 1, 0]:.2f} s; the trial cannot be learned from')
     if np.any(np.diff(table[:, 0]) <= 0.0):
         raise BagError(f'{path}: the trial time of the reference does not increase; the bag '
                        'mixes several trials')
     ff = np.zeros((table.shape[0], 3))
     if feedforward:
-        feedforward.sort(key=lambda item: item[0])
-        ff_t = np.array([t for t, _ in feedforward])
-        ff_v = np.array([v for _, v in feedforward])
+        once = dict(sorted(feedforward, key=lambda item: item[0]))
+        ff_t = np.array([since_origin(stamp) for stamp in once])
+        ff_v = np.array(list(once.values()))
         for k in range(3):
             ff[:, k] = np.interp(table[:, 12], ff_t, ff_v[:, k])
     return Trial(t=table[:, 0], position=table[:, 1:4], reference_position=table[:, 4:7],
