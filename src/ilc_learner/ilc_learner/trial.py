@@ -233,8 +233,7 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
                        'reference messages; a trial needs both throughout')
     # Out of order or twice: sorting by header stamp is stable and the dict keeps the last
     # value of a key, so one message per stamp, the last recorded.
-    odometry = list({stamp: state for stamp, state in
-                     sorted(odometry, key=lambda item: item[0])}.items())
+    odometry = list(dict(sorted(odometry, key=lambda item: item[0])).items())
     references.sort(key=lambda item: item[0])
     origin = references[0][0]
 
