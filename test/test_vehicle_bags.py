@@ -110,6 +110,25 @@ def test_odometry_at_20_hz_learns_the_profile_within_the_interpolation_error(
     assert DEFAULT_LEAD_S / 0.05 == pytest.approx(round(DEFAULT_LEAD_S / 0.05))
 
 
+def test_20_hz_odometry_off_the_reference_ticks_covers_the_route(tmp_path: Path, trial,
+                                                                 clean) -> None:
+    # A 20 Hz driver whose first message comes 52 ms after the first reference and whose
+    # last comes 48 ms before the route's end: a complete trial, to one odometry period.
+    bag = rewrite_bag(trial['bag'], tmp_path / 'late', odometry_every=5, odometry_phase=4,
+                      odometry_delay_ns=12_000_000)
+    late = read_trial(bag, duration=DURATION)
+    assert late.t[0] == pytest.approx(0.052) and late.t[-1] == pytest.approx(59.952)
+    profile = learned(bag, trial, tmp_path / 'k1.csv')
+    # The vehicle at t is stamped t + 12 ms: against the reference 12 ms on, the error
+    # moves by at most the route's top speed times 12 ms, on top of the 20 Hz sampling's
+    # interpolation error (bounded as in the test above); the profile learns L_s of both.
+    full = read_trial(trial['bag'], duration=DURATION)
+    top_speed = np.max(np.linalg.norm(np.diff(full.reference_position, axis=0), axis=1)) / 0.01
+    second = np.max(np.abs(np.diff(full.path_error, 2, axis=0)))
+    bound = DEFAULT_GAIN * (top_speed * 0.012 + 25.0 / 8.0 * second)
+    assert np.max(np.abs(profile.offsets - clean.offsets)) < bound
+
+
 def test_out_of_order_and_duplicate_odometry_learns_the_same_profile(tmp_path: Path, trial,
                                                                      clean) -> None:
     bag = rewrite_bag(trial['bag'], tmp_path / 'shuffled', reorder=(100, 1200, 3001, 5998),

@@ -131,7 +131,10 @@ def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | No
         previous = load_profile(previous_path)
         previous.require_trajectory(trajectory.trajectory_id, source=str(previous_path))
     trial = read_trial(bag, duration=trajectory.duration, names=names)
-    check_trial(trial, trajectory, previous, coverage_slack=max(0.05, 5.0 * dt))
+    # Odometry slower than the references starts up to a period after the first one and
+    # ends up to a period before the route's end: 1.5 periods allow half a period of jitter.
+    period = float(np.median(np.diff(trial.t)))
+    check_trial(trial, trajectory, previous, coverage_slack=max(0.05, 5.0 * dt, 1.5 * period))
     metrics = trial_metrics(trial, window) if trial.t[-1] >= window[0] else {}
     times, offsets = next_feedforward(trial, previous, duration=trajectory.duration,
                                       gain=gain, q_filter=q_filter, dt=dt, lead=lead)
