@@ -38,7 +38,8 @@ def write_trial_bag(path: Path, *, offset=(0.0, 0.1, -0.05), trajectory=SHORT,
                     before: float = 0.0, after: float = 0.0,
                     references_until: float | None = None,
                     reference_gap: tuple[float, float] | None = None,
-                    held_start: int = 0) -> Path:
+                    held_start: int = 0, namespace: str = '', nan_at: float | None = None,
+                    frame_id: str = topics.FRAME_ODOM_NED) -> Path:
     """
     Record a trial whose vehicle sits at a fixed Serret-Frenet offset from the path.
 
@@ -49,20 +50,26 @@ def write_trial_bag(path: Path, *, offset=(0.0, 0.1, -0.05), trajectory=SHORT,
     references may stop at ``references_until`` while the odometry goes on to the end, or
     miss inside ``reference_gap`` (trial time [s]); and ``held_start`` copies of odometry
     stamped at trial time 0 (at :data:`OUTSIDE_OFFSET`) may precede the trial, as from a
-    simulator holding its clock until the stack is up.
+    simulator holding its clock until the stack is up. The topics may be recorded under a
+    ``namespace``, the odometry at trial time ``nan_at`` [s] may hold a NaN position, and
+    the odometry may claim another ``frame_id``.
     """
     end = trajectory.duration if until is None else until
     last_reference = end if references_until is None else references_until
 
-    with BagRecorder(path, TRIAL_TOPICS, storage=storage) as bag:
+    with BagRecorder(path, TRIAL_TOPICS, storage=storage, namespace=namespace) as bag:
 
         def odometry(t: float, e) -> object:
             sample = trajectory.sample(min(max(t, 0.0), trajectory.duration))
             rows = np.array(frame_from_ned_rows(sample.theta_d, sample.psi_d))
             position = np.array(sample.position) + rows.T @ np.array(e)
-            return cv.odometry_msg(bag.types, VehicleState(
+            msg = cv.odometry_msg(bag.types, VehicleState(
                 t=start + t, eta=(*position, sample.theta_d + 0.01, sample.psi_d - 0.02),
                 nu=(sample.speed, 0.0, 0.0, 0.0, 0.0)))
+            msg.header.frame_id = frame_id
+            if nan_at is not None and abs(t - nan_at) < dt / 2.0:
+                msg.pose.pose.position.x = float('nan')
+            return msg
 
         for _ in range(held_start):
             bag.write(topics.ODOMETRY, odometry(0.0, OUTSIDE_OFFSET), round(start * 1e9))

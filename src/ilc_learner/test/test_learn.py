@@ -105,6 +105,13 @@ BAD_BAGS = {
     'reference gap': ({'reference_gap': (12.0, 12.8)},
                       r'0.[56]\d s gap .* at trial time 12.[12]\d s \(limit 0.5 s; \d+ odometry '
                       r'messages there have no auv/reference within 0.2 s\)'),
+    'nan odometry': ({'nan_at': 12.0},
+                     r'/auv/odometry holds NaN or inf in the message stamped 12.000000000 s '
+                     r'\(12.00 s after the first auv/reference\), inside the trial; .*fly the '
+                     'trial again'),
+    'unknown frame': ({'frame_id': 'map'},
+                      r"/auv/odometry at 0.000000000 s: odometry in frame 'map' with child "
+                      "'base_link_fsd'"),
     'unknown feedforward': ({'feedforward': lambda t: (0.0, 0.01, 0.0)},
                             'flown with a different feedforward.*--previous'),
 }
@@ -155,7 +162,7 @@ def test_help_explains_every_option(capsys) -> None:
     assert exit_info.value.code == 0
     text = capsys.readouterr().out
     for option in ('--out', '--previous', '--config', '--gain', '--q-filter', '--dt',
-                   '--force'):
+                   '--force', '--namespace', '--odometry-topic', '--reference-topic'):
         assert option in text
 
 

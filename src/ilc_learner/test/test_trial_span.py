@@ -5,7 +5,7 @@ import subprocess
 import sys
 
 from ilc_learner.cli import main
-from ilc_learner.trial import read_trial, Trial
+from ilc_learner.trial import read_trial, Trial, TrialTopics
 from larc_guidance.profile import FeedforwardProfile, load_profile
 from larc_guidance.trajectory import NetCageSpiral
 import numpy as np
@@ -110,3 +110,24 @@ def test_a_bag_of_a_longer_route_is_refused_without_a_traceback(tmp_path: Path,
     assert len(lines) == 1 and lines[0].startswith('learn: '), result.stderr
     assert 'auv/reference reaches trial time 35.00 s, outside the route [0, 30.00] s' in lines[0]
     assert not out.exists()
+
+
+def test_a_namespaced_bag_is_read_by_suffix_or_by_its_namespace(tmp_path: Path,
+                                                                config_file: Path, bags,
+                                                                clean, capsys) -> None:
+    # ros2 bag record under a namespace: found by suffix as the only /auv/odometry, or
+    # named; a wrong name is refused listing what the bag holds.
+    bag = bags.write(tmp_path / 'ns', namespace='auv7')
+    assert_same_trial(read_trial(bag), clean[0])
+    assert_same_trial(read_trial(bag, names=TrialTopics(namespace='auv7')), clean[0])
+    assert_same_trial(read_trial(bag, names=TrialTopics(odometry='/auv7/auv/odometry',
+                                                        reference='auv7/auv/reference')),
+                      clean[0])
+    out = tmp_path / 'k1.csv'
+    assert main([str(bag), '--out', str(out), '--config', str(config_file),
+                 '--odometry-topic', '/odom']) == 1
+    line = capsys.readouterr().err.strip()
+    assert line.startswith(f'learn: {bag} has no /odom topic; it holds: ')
+    assert '/auv7/auv/odometry (nav_msgs/msg/Odometry)' in line
+    assert '/auv7/auv/reference (trajectory_msgs/msg/MultiDOFJointTrajectory)' in line
+    assert '\n' not in line and not out.exists()
