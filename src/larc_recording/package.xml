@@ -13,6 +13,8 @@
 
   <exec_depend>larc_common</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- zstd chunk compression of MCAP bags. -->
+  <exec_depend>python3-zstandard</exec_depend>
   <!-- rosbags and mcap are pip-only (no rosdep key): see the README for the venv. -->
   <!-- larc_recorder: rclpy and the message packages of the trial topics it subscribes to. -->
   <exec_depend>rclpy</exec_depend>

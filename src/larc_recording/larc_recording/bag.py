@@ -3,7 +3,8 @@ Recording rosbag2 bags from the ROS-free executors, with the topics of the ROS g
 
 :class:`BagRecorder` writes the topics of the contract (``larc_common.topics``) with their
 message types and offered QoS into a rosbag2 directory as Jazzy's ``ros2 bag record`` does:
-MCAP (the Jazzy default) or sqlite3, bag format version 9, Jazzy's ``metadata.yaml``. The bag
+MCAP (the Jazzy default; chunks uncompressed or zstd-compressed) or sqlite3, bag format
+version 9, Jazzy's ``metadata.yaml``. The bag
 is written in a hidden sibling directory and renamed into place when it is closed, so a bag
 path holds a complete bag or nothing. Layout and speed: ``doc/recording.md``.
 """
@@ -20,6 +21,7 @@ import uuid
 
 from larc_common.conversions import message_types_from_typestore, MessageTypes
 from larc_common.files import OutputExistsError
+from larc_common.params import ParameterError
 from larc_common.topics import absolute_name, QosSpec, TopicSpec
 from larc_recording.mcap_writer import PackedMcapWriter
 from mcap.writer import LIBRARY_IDENTIFIER
@@ -37,6 +39,9 @@ import yaml
 
 STORAGES = ('mcap', 'sqlite3')
 """The storage plugins a bag can be written with."""
+COMPRESSIONS = ('none', 'zstd')
+"""Chunk compressions of an MCAP bag (storage-level, as ``--storage-preset-profile zstd_fast``:
+``metadata.yaml`` keeps ``compression_format: ''``)."""
 ROS_DISTRO = 'jazzy'
 BAG_VERSION: Final = 9
 """rosbag2 bag format version (Jazzy's)."""
@@ -68,8 +73,8 @@ def _dump(document: object) -> str:
 
 
 @dataclass(frozen=True)
-class _Topic:
-    """A topic of the bag as its metadata names it."""
+class BagTopic:
+    """A topic of the bag as its metadata names it: absolute name, type, offered QoS, hash."""
 
     name: str
     msgtype: str
@@ -103,11 +108,14 @@ class _Storage(Protocol):
 class _McapStorage:
     """The MCAP file of a bag, laid out as rosbag2's MCAP plugin writes it."""
 
-    def __init__(self, path: Path, topics: Sequence[_Topic], typestore: Any) -> None:
+    def __init__(self, path: Path, topics: Sequence[BagTopic], typestore: Any,
+                 compression: str) -> None:
         self.path = path
         self._file: BinaryIO = path.open('xb')
         try:
-            self._writer = PackedMcapWriter(self._file, chunk_size=CHUNK_SIZE)
+            self._writer = PackedMcapWriter(
+                self._file, chunk_size=CHUNK_SIZE,
+                compression='' if compression == 'none' else compression)
             self._writer.start(profile='ros2', library=LIBRARY)
             schemas: dict[str, int] = {}
             for topic in topics:
@@ -158,7 +166,7 @@ def _rosbags_qos(profile: dict[str, Any]) -> Qos:
 class _Sqlite3Storage:
     """The sqlite3 database of a bag, written by rosbags' public rosbag2 writer."""
 
-    def __init__(self, bag: Path, topics: Sequence[_Topic], typestore: Any) -> None:
+    def __init__(self, bag: Path, topics: Sequence[BagTopic], typestore: Any) -> None:
         self.path = bag / f'{bag.name}.db3'  # the name rosbags' writer gives it
         self._writer = Writer(bag, version=BAG_VERSION, storage_plugin=StoragePlugin.SQLITE3)
         self._writer.open()
@@ -190,7 +198,7 @@ class _Sqlite3Storage:
         self._writer.abort()
 
 
-def _metadata(storage: str, data: _Storage, topics: Sequence[_Topic]) -> dict[str, Any]:
+def _metadata(storage: str, data: _Storage, topics: Sequence[BagTopic]) -> dict[str, Any]:
     """Return ``metadata.yaml`` as Jazzy's ``ros2 bag record`` writes it (format 9)."""
     count = sum(data.message_counts.values())
     start = data.message_start_time if count else _NO_MESSAGE_START
@@ -228,19 +236,29 @@ class BagRecorder:
     path
         The bag directory to create; it must not exist unless ``overwrite``.
     topics
-        The topics to record (connections are made up front, as ``ros2 bag record`` does).
+        The topics to record (connections are made up front, as ``ros2 bag record`` does);
+        a :class:`BagTopic` is taken as it is (the recovery of a bag copies its topics).
     storage
         ``'mcap'`` or ``'sqlite3'``.
+    compression
+        MCAP chunk compression, ``'none'`` or ``'zstd'`` (sqlite3 refuses ``'zstd'``).
     namespace
         Prefix for the relative topic names (``auv/odometry`` becomes
         ``/<namespace>/auv/odometry``; by default ``/auv/odometry``).
 
     """
 
-    def __init__(self, path: str | Path, topics: Sequence[TopicSpec], *, storage: str = 'mcap',
-                 overwrite: bool = False, namespace: str = '') -> None:
+    def __init__(self, path: str | Path, topics: Sequence[TopicSpec | BagTopic], *,
+                 storage: str = 'mcap', overwrite: bool = False, namespace: str = '',
+                 compression: str = 'none') -> None:
         if storage not in STORAGES:
             raise ValueError(f'unknown bag storage {storage!r}; use one of {sorted(STORAGES)}')
+        if compression not in COMPRESSIONS:
+            raise ParameterError(f'unknown bag compression {compression!r}; use one of '
+                                 + ', '.join(COMPRESSIONS))
+        if compression != 'none' and storage != 'mcap':
+            raise ParameterError(f'{storage} storage cannot compress ({compression} is MCAP '
+                                 'chunk compression); use the mcap storage or no compression')
         self.path = Path(path)
         if self.path.exists() and not overwrite:
             raise OutputExistsError(f'{self.path} exists; pass --force to overwrite it or '
@@ -257,15 +275,16 @@ class BagRecorder:
         self.types: MessageTypes = message_types_from_typestore(self.typestore)
         self._ids = {spec.name: channel_id for channel_id, spec in enumerate(topics, start=1)}
         try:
-            self._topics = tuple(_Topic(absolute_name(spec, namespace), spec.msgtype,
-                                        offered_qos_profile(spec.qos),
-                                        self.typestore.hash_rihs01(spec.msgtype))
-                                 for spec in topics)
+            self._topics = tuple(
+                spec if isinstance(spec, BagTopic) else BagTopic(
+                    absolute_name(spec, namespace), spec.msgtype, offered_qos_profile(spec.qos),
+                    self.typestore.hash_rihs01(spec.msgtype))
+                for spec in topics)
             self._storage: _Storage
             if storage == 'mcap':
                 self._partial.mkdir()
                 self._storage = _McapStorage(self._partial / f'{self.path.name}.mcap',
-                                             self._topics, self.typestore)
+                                             self._topics, self.typestore, compression)
             else:
                 self._storage = _Sqlite3Storage(self._partial, self._topics, self.typestore)
         except BaseException:
@@ -283,9 +302,11 @@ class BagRecorder:
         data = self.typestore.serialize_cdr(msg, topic.msgtype)
         self._add(self._ids[topic.name], timestamp_ns, data, timestamp_ns)
 
-    def write_raw(self, topic: TopicSpec, data: bytes, timestamp_ns: int) -> None:
-        """Record already serialised CDR ``data`` (see :mod:`larc_recording.cdr`)."""
-        self._add(self._ids[topic.name], timestamp_ns, data, timestamp_ns)
+    def write_raw(self, topic: TopicSpec | BagTopic, data: bytes, timestamp_ns: int,
+                  publish_time_ns: int | None = None) -> None:
+        """Record already serialised CDR ``data`` (see :mod:`larc_recording.cdr`); times in ns."""
+        self._add(self._ids[topic.name], timestamp_ns, data,
+                  timestamp_ns if publish_time_ns is None else publish_time_ns)
 
     def close(self) -> Path:
         """Finish the bag and move it into place; return its path (on failure, abort)."""

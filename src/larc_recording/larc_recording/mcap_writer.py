@@ -2,7 +2,7 @@
 An MCAP writer that packs each message in one call and writes what ``mcap``'s writer writes.
 
 :class:`PackedMcapWriter` takes the calls of :class:`mcap.writer.Writer` and writes the file
-``Writer(stream, chunk_size=chunk_size, compression=CompressionType.NONE,
+``Writer(stream, chunk_size=chunk_size, compression=CompressionType.NONE or ZSTD,
 enable_crcs=False)`` writes, byte for byte (``test_bag.py`` compares them). The Message and
 Message Index records are packed with ``struct`` as the MCAP specification lays them out;
 every other record is built by the ``mcap`` library's public :mod:`mcap.records`. Why, and
@@ -30,6 +30,7 @@ from mcap.records import (
     Statistics,
     SummaryOffset,
 )
+import zstandard
 
 MAGIC = b'\x89MCAP0\r\n'
 """The magic bytes that open and close an MCAP file."""
@@ -38,6 +39,8 @@ _MESSAGE = struct.Struct('<BQHIQQ')
 """Message record: opcode, record length, channel id, sequence, log time, publish time [ns]."""
 _MESSAGE_FIELDS = 22  # the record length without the payload
 _NO_MESSAGE = 2**64  # above every uint64 time: the start time of no message yet
+CHUNK_COMPRESSIONS = ('', 'zstd')
+"""The MCAP chunk compressions the writer offers: none, or Zstandard (level 3, as mcap's)."""
 
 
 def _record(record: McapRecord) -> bytes:
@@ -48,20 +51,30 @@ def _record(record: McapRecord) -> bytes:
 
 class PackedMcapWriter:
     """
-    Write an MCAP file to ``stream``: chunked, uncompressed, every index, no CRC.
+    Write an MCAP file to ``stream``: chunked, every index, no CRC.
 
     Parameters
     ----------
     stream
         A binary stream positioned at its start; it is not closed.
     chunk_size
-        A chunk is written once its records exceed this many bytes.
+        A chunk is written once its (uncompressed) records exceed this many bytes.
+    compression
+        Chunk compression, one of :data:`CHUNK_COMPRESSIONS`: ``''`` (none) or ``'zstd'``.
 
     """
 
-    def __init__(self, stream: BinaryIO, *, chunk_size: int = 2**20) -> None:
+    def __init__(self, stream: BinaryIO, *, chunk_size: int = 2**20,
+                 compression: str = '') -> None:
+        if compression not in CHUNK_COMPRESSIONS:
+            raise ValueError(f'unknown MCAP chunk compression {compression!r}; use one of '
+                             f'{CHUNK_COMPRESSIONS}')
         self._stream = stream
         self._chunk_size = chunk_size
+        self._compression = compression
+        # zstandard.compress(data) is ZstdCompressor().compress(data), which mcap's writer
+        # calls per chunk; one compressor for the file spares its set-up.
+        self._compressor = zstandard.ZstdCompressor() if compression else None
         self._schemas: list[Schema] = []
         self._channels: list[Channel] = []
         self._chunk = bytearray()
@@ -173,8 +186,10 @@ class PackedMcapWriter:
         if not self._index:
             return
         data = bytes(self._chunk)
+        stored = data if self._compressor is None else self._compressor.compress(data)
         chunk_start = self._stream.tell()
-        record = _record(Chunk(compression='', data=data, message_end_time=self._chunk_end,
+        record = _record(Chunk(compression=self._compression, data=stored,
+                               message_end_time=self._chunk_end,
                                message_start_time=self._chunk_start, uncompressed_crc=0,
                                uncompressed_size=len(data)))
         self._stream.write(record)
@@ -190,8 +205,9 @@ class PackedMcapWriter:
                                    *entries)
         self._stream.write(indexes)
         self._chunk_indexes.append(ChunkIndex(
-            chunk_length=len(record), chunk_start_offset=chunk_start, compression='',
-            compressed_size=len(data), message_end_time=self._chunk_end,
+            chunk_length=len(record), chunk_start_offset=chunk_start,
+            compression=self._compression, compressed_size=len(stored),
+            message_end_time=self._chunk_end,
             message_index_length=len(indexes), message_index_offsets=offsets,
             message_start_time=self._chunk_start, uncompressed_size=len(data)))
         self._chunk = bytearray()

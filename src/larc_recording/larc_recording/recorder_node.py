@@ -78,7 +78,7 @@ class RecorderNode(Node):
         classes: dict[str, Any] = {}
         plan = plan_recording(TRIAL_TOPICS, partial(_import_message, classes))
         self.recording = Recording(config.output, plan.recorded, storage=config.storage,
-                                   namespace=config.namespace)
+                                   namespace=config.namespace, compression=config.compression)
         self._classes = classes
         self._namespace = config.namespace
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -103,7 +103,7 @@ class RecorderNode(Node):
             raise
         logger = self.get_logger()
         logger.info(f'recording {len(plan.recorded)} topics into {self.recording.path} '
-                    f'({config.storage})')
+                    f'({config.storage}, compression {config.compression})')
         skipped = plan.skipped_report(config.namespace)
         if skipped is not None:
             logger.warning(skipped)

@@ -21,13 +21,14 @@ from pathlib import Path
 from larc_common.files import OutputExistsError
 from larc_common.params import ParameterError, ParamSpec, ParamValue
 from larc_common.topics import absolute_name, TopicSpec
-from larc_recording.bag import BagRecorder, STORAGES
+from larc_recording.bag import BagRecorder, COMPRESSIONS, STORAGES
 
 NODE_NAME = 'larc_recorder'
 
 SCHEMA: tuple[ParamSpec, ...] = (
     ParamSpec('output', '', 'bag directory to create (required; it must not exist yet)'),
     ParamSpec('storage', 'mcap', 'bag storage plugin: mcap (the Jazzy default) or sqlite3'),
+    ParamSpec('compression', 'none', 'MCAP chunk compression: none or zstd (mcap storage only)'),
     ParamSpec('namespace', '',
               'namespace of the relative topic names: auv/odometry is recorded as '
               '/<namespace>/auv/odometry (as the stack was launched)'),
@@ -58,6 +59,8 @@ class RecorderConfig:
         One of :data:`larc_recording.bag.STORAGES` (``'mcap'`` or ``'sqlite3'``).
     namespace
         Prefix of the relative topic names, as :class:`~larc_recording.bag.BagRecorder` takes.
+    compression
+        One of :data:`larc_recording.bag.COMPRESSIONS` (``'none'`` or ``'zstd'``).
     subscribe_last
         Contract names of the topics to subscribe to last.
     connect_first
@@ -70,6 +73,7 @@ class RecorderConfig:
     namespace: str
     subscribe_last: tuple[str, ...] = ()
     connect_first: tuple[str, ...] = ()
+    compression: str = 'none'
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParamValue]) -> RecorderConfig:
@@ -79,7 +83,8 @@ class RecorderConfig:
         Raises
         ------
         ParameterError
-            For an empty ``output`` or an unknown ``storage``, with what to pass.
+            For an empty ``output``, an unknown ``storage`` or ``compression``, or zstd with
+            sqlite3, with what to pass.
 
         """
         output, storage, namespace = values['output'], values['storage'], values['namespace']
@@ -89,11 +94,19 @@ class RecorderConfig:
         if storage not in STORAGES:
             raise ParameterError(f'parameter storage {storage!r} is not one of '
                                  + ', '.join(sorted(STORAGES)))
+        compression = values['compression']
+        if compression not in COMPRESSIONS:
+            raise ParameterError(f'parameter compression {compression!r} is not one of '
+                                 + ', '.join(COMPRESSIONS))
+        if compression != 'none' and storage != 'mcap':
+            raise ParameterError(f'parameter compression {compression!r} needs storage mcap '
+                                 f'(sqlite3 cannot compress); set compression:=none')
         last, first = values['subscribe_last'], values['connect_first']
         assert isinstance(last, tuple) and isinstance(first, tuple)
         return cls(output=Path(output), storage=str(storage), namespace=str(namespace),
                    subscribe_last=tuple(str(name) for name in last if name),
-                   connect_first=tuple(str(name) for name in first if name))
+                   connect_first=tuple(str(name) for name in first if name),
+                   compression=str(compression))
 
 
 def message_class_path(msgtype: str) -> tuple[str, str]:
@@ -215,7 +228,7 @@ class Recording:
         The bag directory to create; it must not exist.
     topics
         The topics to record.
-    storage, namespace
+    storage, namespace, compression
         As :class:`~larc_recording.bag.BagRecorder` takes them.
 
     Raises
@@ -226,9 +239,10 @@ class Recording:
     """
 
     def __init__(self, path: str | Path, topics: Sequence[TopicSpec], *, storage: str = 'mcap',
-                 namespace: str = '') -> None:
+                 namespace: str = '', compression: str = 'none') -> None:
         try:
-            self._bag = BagRecorder(path, topics, storage=storage, namespace=namespace)
+            self._bag = BagRecorder(path, topics, storage=storage, namespace=namespace,
+                                    compression=compression)
         except OutputExistsError as exc:
             # The recorder has no --force: it never overwrites a bag.
             raise OutputExistsError(f'{path} exists; choose another output directory (the '

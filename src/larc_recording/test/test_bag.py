@@ -26,9 +26,9 @@ STEP_NS = 10_000_000
 SUFFIX = {'mcap': 'mcap', 'sqlite3': 'db3'}
 
 
-def _record(path: Path, storage: str = 'mcap', n: int = 50) -> None:
+def _record(path: Path, storage: str = 'mcap', n: int = 50, compression: str = 'none') -> None:
     """Record ``n`` clock and odometry messages, 10 ms apart from 1.5 s; nothing on the path."""
-    with BagRecorder(path, TOPICS, storage=storage) as bag:
+    with BagRecorder(path, TOPICS, storage=storage, compression=compression) as bag:
         for k in range(n):
             stamp = START_NS + k * STEP_NS
             t = stamp * 1e-9
@@ -241,3 +241,62 @@ def test_packed_mcap_writer_writes_what_the_mcap_writer_writes(messages: int) ->
     _mcap_calls(PackedMcapWriter(packed, chunk_size=CHUNK_SIZE), messages)
     assert len(stock.getvalue()) > (3 * CHUNK_SIZE if messages > 1 else 0)
     assert packed.getvalue() == stock.getvalue()
+
+
+@pytest.mark.parametrize('messages', [0, 1, 40000])
+def test_packed_mcap_writer_compresses_chunks_as_the_mcap_writer_does(messages: int) -> None:
+    from mcap.reader import make_reader
+    from mcap.writer import CompressionType, Writer
+
+    stock, packed = io.BytesIO(), io.BytesIO()
+    _mcap_calls(Writer(stock, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD,
+                       enable_crcs=False), messages)
+    _mcap_calls(PackedMcapWriter(packed, chunk_size=CHUNK_SIZE, compression='zstd'), messages)
+    assert packed.getvalue() == stock.getvalue()
+    summary = make_reader(io.BytesIO(packed.getvalue())).get_summary()
+    assert summary is not None
+    indexes = summary.chunk_indexes
+    assert len(indexes) == (4 if messages > 1 else messages)
+    assert all(i.compression == 'zstd' and i.compressed_size < i.uncompressed_size
+               for i in indexes)
+    plain = io.BytesIO()
+    _mcap_calls(PackedMcapWriter(plain, chunk_size=CHUNK_SIZE), messages)
+    records = list(make_reader(io.BytesIO(packed.getvalue())).iter_messages())
+    assert [(c.topic, m.log_time, m.data) for _, c, m in records] == [
+        (c.topic, m.log_time, m.data)
+        for _, c, m in make_reader(io.BytesIO(plain.getvalue())).iter_messages()]
+    assert len(records) == messages
+
+
+def test_a_zstd_bag_reads_back_through_rosbags_and_keeps_rosbag2s_compression_fields(
+        tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+
+    path = tmp_path / 'trial'
+    _record(path, n=20000, compression='zstd')
+    plain = tmp_path / 'plain'
+    _record(plain, n=20000)
+    assert (path / 'trial.mcap').stat().st_size < (plain / 'plain.mcap').stat().st_size / 2
+    info = yaml.safe_load((path / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    # MCAP chunk compression is the storage's: rosbag2's own fields stay empty.
+    assert (info['compression_format'], info['compression_mode']) == ('', '')
+    with (path / 'trial.mcap').open('rb') as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None and len(summary.chunk_indexes) > 1
+    assert {i.compression for i in summary.chunk_indexes} == {'zstd'}
+    typestore = jazzy_typestore()
+    with AnyReader([path], default_typestore=typestore) as reader:
+        got = [(c.topic, t, raw) for c, t, raw in reader.messages()]
+    with AnyReader([plain], default_typestore=typestore) as reader:
+        assert got == [(c.topic, t, raw) for c, t, raw in reader.messages()]
+    assert len(got) == 40000
+
+
+def test_compression_is_refused_for_sqlite3_and_unknown_names(tmp_path: Path) -> None:
+    from larc_common.params import ParameterError
+
+    with pytest.raises(ParameterError, match='sqlite3 storage cannot compress'):
+        BagRecorder(tmp_path / 'a', TOPICS, storage='sqlite3', compression='zstd')
+    with pytest.raises(ParameterError, match="unknown bag compression 'lz4'"):
+        BagRecorder(tmp_path / 'b', TOPICS, compression='lz4')
+    assert list(tmp_path.iterdir()) == []

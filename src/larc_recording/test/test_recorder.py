@@ -84,7 +84,7 @@ def test_config_requires_an_output_and_a_known_storage() -> None:
         return RecorderConfig.from_values(resolve_parameters(SCHEMA, values, source='test'))
 
     assert config(output='bags/a') == RecorderConfig(Path('bags/a'), 'mcap', '',
-                                                     ('auv/odometry',), ())
+                                                     ('auv/odometry',), (), 'none')
     assert config(output='b', storage='sqlite3', namespace='v1').storage == 'sqlite3'
     with pytest.raises(ParameterError, match='output is required'):
         config()
@@ -92,6 +92,33 @@ def test_config_requires_an_output_and_a_known_storage() -> None:
         config(output='  ')
     with pytest.raises(ParameterError, match="storage 'rosbag' is not one of mcap, sqlite3"):
         config(output='b', storage='rosbag')
+
+
+def test_config_takes_zstd_compression_for_mcap_only() -> None:
+    def config(**values: Any) -> RecorderConfig:
+        return RecorderConfig.from_values(resolve_parameters(SCHEMA, values, source='test'))
+
+    assert config(output='b').compression == 'none'
+    assert config(output='b', compression='zstd').compression == 'zstd'
+    with pytest.raises(ParameterError, match="compression 'lz4' is not one of none, zstd"):
+        config(output='b', compression='lz4')
+    with pytest.raises(ParameterError, match='needs storage mcap'):
+        config(output='b', storage='sqlite3', compression='zstd')
+
+
+def test_recording_with_zstd_writes_compressed_chunks(tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+
+    recording = Recording(tmp_path / 'bag', (topics.ODOMETRY,), compression='zstd')
+    for i in range(10000):
+        recording.write(topics.ODOMETRY, _cdr_odometry(0.01 * i), i)
+    recording.close()
+    with (tmp_path / 'bag' / 'bag.mcap').open('rb') as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None
+    assert {index.compression for index in summary.chunk_indexes} == {'zstd'}
+    with Reader(tmp_path / 'bag') as reader:
+        assert [t for _, t, _ in reader.messages()] == list(range(10000))
 
 
 def test_connection_watch_reports_once_when_every_topic_has_a_publisher() -> None:
