@@ -21,6 +21,7 @@ from larc_guidance.profile import ProfileError
 from larc_guidance.trajectory import TrajectoryError
 from larc_guidance.trial_clock import OdometryTimeoutError
 from larc_recording.cdr import CdrLayoutError
+from larc_recording.recover import BagRecoveryError
 import pytest
 
 USER_ERRORS = {
@@ -28,6 +29,7 @@ USER_ERRORS = {
     TrajectoryError: ValueError, ProfileError: ValueError, BagError: ValueError,
     LearnError: ValueError, PlantError: RuntimeError, LockstepTimeoutError: RuntimeError,
     GraphError: RuntimeError, OdometryTimeoutError: RuntimeError, CdrLayoutError: ValueError,
+    BagRecoveryError: ValueError,
 }
 PACKAGES = ('larc_common', 'auv_sim_node', 'larc_guidance', 'larc_dynamics_ctrl', 'ilc_learner',
             'larc_recording', 'larc_bringup')

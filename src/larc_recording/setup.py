@@ -25,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'larc_recorder = larc_recording.recorder_node:main',
+            'larc_bag_recover = larc_recording.recover:main',
         ],
     },
 )
