@@ -64,6 +64,8 @@ def _add_config_options(parser: argparse.ArgumentParser, model_error: float = 0.
                              'larc_dynamics_ctrl.yaml')
     parser.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap',
                         help='bag storage (MCAP is the Jazzy default)')
+    parser.add_argument('--bag-compression', choices=('none', 'zstd'), default='none',
+                        help='MCAP chunk compression of the bags (zstd: about 4x smaller)')
     parser.add_argument('--force', action='store_true',
                         help='overwrite outputs of an earlier run')
 
@@ -76,6 +78,7 @@ def _settings(args: argparse.Namespace, controller: str, profile: Path | None,
         bag=bag, sim_config=config / 'auv_sim.yaml',
         guidance_config=config / 'larc_guidance.yaml',
         controller_config=config / 'larc_dynamics_ctrl.yaml', storage=args.storage,
+        compression=args.bag_compression,
         overwrite=args.force, model_error=args.model_error)
 
 
@@ -170,7 +173,8 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str,
         config_dir=config, bag=bag, controller_type='arc' if controller == 'larc' else controller,
         profile=profile, vehicle=vehicle, real_time_factor=args.real_time_factor,
         controller_overrides=model_error_overrides(controller_values, args.model_error),
-        storage=args.storage, odometry_timeout=driver_timeout)
+        storage=args.storage, odometry_timeout=driver_timeout,
+        compression=args.bag_compression)
     say = (lambda line: None) if args.quiet else (
         lambda line: print(line, file=sys.stderr, flush=True))
     result = run_graph(settings, say=say)

@@ -6,7 +6,10 @@ wheels from the Python package registry have no launch or ros2cli): start the pr
 :func:`larc_bringup.stack.plan_stack`, each with its log in ``OUT/logs/<node>.log``; end
 the trial when the trajectory publisher reports the route complete; stop the nodes with
 SIGINT (then SIGTERM, then SIGKILL) and the recorder last; name every process that failed;
-and check that the bag reaches the route's end. No ROS import: it only manages processes.
+and check that the bag reaches the route's end. A recorder killed by a signal leaves a cut
+MCAP file in its staging directory: the complete chunks are recovered into the trial's bag
+path (:mod:`larc_recording.recover`), and the failed trial says what they hold. No ROS
+import: it only manages processes.
 How the graph starts, steps and stops, and what a step costs: doc/graph.md.
 """
 
@@ -18,6 +21,7 @@ import importlib.util
 import os
 from pathlib import Path
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -34,6 +38,7 @@ from larc_bringup.stack import (
 )
 from larc_common.errors import UserError
 from larc_common.files import OutputExistsError
+from larc_recording.recover import BagRecoveryError, recover_bag
 import yaml
 
 _POLL_S = 0.05
@@ -163,6 +168,28 @@ def _stop(running: _Running, waits: Sequence[float], *, interrupted: bool = Fals
         running.escalated = 'SIGINT and SIGTERM'
 
 
+def recover_killed_recorder(bag: Path, signal_name: str, since: float) -> str:
+    """
+    Recover the bag of a recorder killed by ``signal_name`` into ``bag``; return one line.
+
+    The recorder's staging directory (``.NAME.partial-*`` beside ``bag``, the newest made at
+    or after ``since`` [s, system clock]) is removed once its chunks are in ``bag``; when
+    nothing can be recovered it is kept and the line says why the bag is lost.
+    """
+    head = f'recorder killed by {signal_name}'
+    partials = [path for path in bag.parent.glob(f'.{bag.name}.partial-*')
+                if path.stat().st_mtime >= since - 1.0]
+    if not partials:
+        return f'{head}; the bag is lost: it left no staging directory beside {bag}'
+    partial = max(partials, key=lambda path: path.stat().st_mtime)
+    try:
+        recovered = recover_bag(partial, bag)
+    except BagRecoveryError as exc:
+        return f'{head}; {exc} (kept in {partial})'
+    shutil.rmtree(partial)
+    return f'{head}; {recovered.summary()}'
+
+
 def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
               timeout: float | None = None) -> GraphResult:
     """
@@ -174,7 +201,8 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
         If the bag directory exists.
     GraphError
         If a parameter file or a program is missing, a process failed or ignored its
-        stop, or the route did not complete within ``timeout`` [s, wall clock].
+        stop, or the route did not complete within ``timeout`` [s, wall clock]; when the
+        recorder was killed, after what could be recovered of its bag is in place.
 
     """
     out = settings.bag
@@ -203,6 +231,8 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
     running: list[_Running] = []
     failures: list[_Running] = []
     cpu: dict[str, float] = {}
+    recovery = ''
+    started_at = time.time()
     start = time.monotonic()
     complete = False
     interrupted = False
@@ -251,6 +281,11 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
         time.sleep(_DRAIN_S if recorders else 0.0)
         for item in recorders:
             _stop(item, _RECORDER_STOP_WAITS_S)
+            status = item.popen.returncode
+            if status is not None and status < 0 and not out.exists():
+                recovery = recover_killed_recorder(out, signal.Signals(-status).name,
+                                                   started_at)
+                say(f'graph: {recovery}')
         for item in running:
             item.log_file.close()
             if item not in failures and (item.popen.returncode != 0 or item.escalated):
@@ -265,7 +300,7 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
         raise GraphError(f'interrupted; the stack is stopped, logs in {shown}')
     if failures:
         raise GraphError('the trial failed: ' + '; '.join(
-            item.describe(shown) for item in failures))
+            [item.describe(shown) for item in failures] + ([recovery] if recovery else [])))
     if not (out / 'metadata.yaml').is_file():
         raise GraphError(f'the recorder wrote no bag at {out}; see {shown}')
     return GraphResult(bag=out, logs=shown, wall_s=wall, cpu_s=cpu)

@@ -56,8 +56,10 @@ class LockstepRecorder:
     def __init__(self, path: Path, *, storage: str, overwrite: bool, trajectory: Trajectory,
                  controller: DynamicController, estimates_period: float,
                  diagnostics_period: float,
-                 noise_variances: tuple[tuple[float, ...], tuple[float, ...]]) -> None:
-        self.bag = BagRecorder(path, RECORDED_TOPICS, storage=storage, overwrite=overwrite)
+                 noise_variances: tuple[tuple[float, ...], tuple[float, ...]],
+                 compression: str = 'none') -> None:
+        self.bag = BagRecorder(path, RECORDED_TOPICS, storage=storage, overwrite=overwrite,
+                               compression=compression)
         try:
             fsd, path_frame = topics.FRAME_BASE_LINK_FSD, topics.FRAME_PATH
             self._controller = controller

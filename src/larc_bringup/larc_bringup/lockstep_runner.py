@@ -98,7 +98,8 @@ def run_trial(settings: TrialSettings,
         variances = ((0.0,) * 6, (0.0,) * 6) if noise is None else (
             noise.levels.pose_variance(), noise.levels.twist_variance())
         recorder = LockstepRecorder(
-            settings.bag, storage=settings.storage, overwrite=settings.overwrite,
+            settings.bag, storage=settings.storage, compression=settings.compression,
+            overwrite=settings.overwrite,
             trajectory=trajectory, controller=controller,
             estimates_period=inputs.controller.estimates_period,
             diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from larc_common import frames, topics
-from larc_common.params import ParamValue
+from larc_common.params import ParameterError, ParamValue
 
 SIM_PARAMS = 'auv_sim.yaml'
 GUIDANCE_PARAMS = 'larc_guidance.yaml'
@@ -92,6 +92,8 @@ class StackSettings:
         Controller parameters of this trial (the model error of a comparison).
     storage
         Bag storage of the recorder, ``mcap`` or ``sqlite3``.
+    compression
+        MCAP chunk compression of the bag, ``none`` or ``zstd`` (not with sqlite3).
     odometry_timeout
         Vehicle trials: how long to wait for the driver's first odometry [s].
 
@@ -106,6 +108,7 @@ class StackSettings:
     controller_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
     storage: str = 'mcap'
     odometry_timeout: float = ODOMETRY_TIMEOUT_S
+    compression: str = 'none'
 
 
 def plan_stack(settings: StackSettings) -> list[NodeProcess]:
@@ -113,6 +116,9 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
     if settings.controller_type not in CONTROLLER_TYPES:
         raise ValueError(f'controller type {settings.controller_type!r} is unknown; use one '
                          f'of {CONTROLLER_TYPES}')
+    if settings.compression != 'none' and settings.storage != 'mcap':
+        raise ParameterError(f'{settings.storage} storage cannot compress; --bag-compression '
+                             f'{settings.compression} needs --storage mcap')
     config = settings.config_dir
     sim_time = not settings.vehicle
     common: dict[str, ParamValue] = {'use_sim_time': sim_time}
@@ -180,6 +186,7 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
     processes.append(NodeProcess('larc_recorder', 'larc_recording', 'larc_recorder',
                                  overrides={**common, 'output': str(settings.bag),
                                             'storage': settings.storage,
+                                            'compression': settings.compression,
                                             'subscribe_last': (gate_topic,),
                                             'connect_first': connect_first},
                                  role='recorder'))

@@ -50,6 +50,8 @@ class TrialSettings:
         ROS 2 parameter files; None uses each node's defaults (the seed scenario).
     storage
         ``mcap`` or ``sqlite3``.
+    compression
+        MCAP chunk compression of the bag, ``none`` or ``zstd``.
     overwrite
         Replace an existing bag.
     model_error
@@ -67,6 +69,7 @@ class TrialSettings:
     guidance_config: Path | None = None
     controller_config: Path | None = None
     storage: str = 'mcap'
+    compression: str = 'none'
     overwrite: bool = False
     model_error: float = 0.0
 

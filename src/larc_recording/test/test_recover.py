@@ -1,5 +1,6 @@
 """Recovery of a truncated MCAP bag: the messages of its complete chunks, no more, no less."""
 
+import itertools
 from pathlib import Path
 import struct
 
@@ -44,7 +45,7 @@ def _record_offsets(data: bytes) -> list[int]:
 
 
 def _expected(source: Path, cut: int) -> list[tuple[str, int, bytes]]:
-    """The messages of the chunks that end at or before ``cut``, from the complete file."""
+    """Return the messages of the chunks that end by ``cut``, from the complete file."""
     with source.open('rb') as stream:
         reader = make_reader(stream)
         summary = reader.get_summary()
@@ -68,7 +69,7 @@ def test_cuts_at_every_record_boundary_and_inside_records_recover_the_complete_c
     data = source.read_bytes()
     offsets = _record_offsets(data)
     assert len(offsets) > 20  # header, chunks, message indexes, metadata, summary, footer
-    cuts = sorted({cut for start, end in zip(offsets, offsets[1:], strict=False)
+    cuts = sorted({cut for start, end in itertools.pairwise(offsets)
                    for cut in (start, start + 1, start + 9, (start + end) // 2, end - 1)
                    if cut < len(data)} | {len(data)})
     first_chunk_end = offsets[2]  # the header, then the first chunk (schemas and channels)
@@ -146,7 +147,7 @@ def test_what_is_no_mcap_or_holds_no_complete_chunk_is_lost_in_one_line(
         tmp_path: Path) -> None:
     text = tmp_path / 'notes.mcap'
     text.write_text('not a bag')
-    with pytest.raises(BagRecoveryError, match='is no MCAP file .* the bag is lost'):
+    with pytest.raises(BagRecoveryError, match=r'is no MCAP file .* the bag is lost'):
         recover_bag(text, tmp_path / 'a')
     (tmp_path / 'a_dir_without').mkdir()
     with pytest.raises(BagRecoveryError, match='holds no MCAP file'):
