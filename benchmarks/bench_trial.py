@@ -2,11 +2,12 @@
 Wall time of one 600 s trial of the embedded runner and of the learner on its bag.
 
 The trial is timed with and without recording. Prints figures; asserts nothing. Run with
-``.venv/bin/python benchmarks/bench_trial.py``.
+``.venv/bin/python benchmarks/bench_trial.py [--compression zstd]`` (MCAP chunk compression).
 """
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 import tempfile
 import time
@@ -16,6 +17,7 @@ from ilc_learner.trial import read_trial
 from ilc_learner.update import QFilter
 from larc_bringup.lockstep_runner import run_trial
 from larc_bringup.trial_inputs import TrialSettings
+from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
@@ -23,13 +25,17 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
 def main() -> None:
     """Print the figures."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
+    parser.add_argument('--compression', choices=('none', 'zstd'), default='none')
+    compression = parser.parse_args().compression
     settings = dict(sim_config=CONFIG / 'auv_sim.yaml',
                     guidance_config=CONFIG / 'larc_guidance.yaml',
                     controller_config=CONFIG / 'larc_dynamics_ctrl.yaml')
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / 'arc'
         bare = run_trial(TrialSettings(**settings))  # type: ignore[arg-type]
-        recorded = run_trial(TrialSettings(bag=bag, **settings))  # type: ignore[arg-type]
+        recorded = run_trial(TrialSettings(bag=bag, compression=compression,
+                                           **settings))  # type: ignore[arg-type]
         print(f'600 s trial, no bag:      {bare.wall_s:6.2f} s  '
               f'({bare.real_time_factor:5.0f}x real time, {bare.wall_s / bare.steps * 1e6:.1f} '
               'us per step of plant + guidance + controller)')
@@ -38,7 +44,13 @@ def main() -> None:
               f'{recorded.record_s:.2f} s for {recorded.messages} messages')
         with Reader(bag) as reader:
             size = sum(p.stat().st_size for p in bag.iterdir())
-            print(f'bag: {reader.message_count} messages, {size / 1e6:.1f} MB')
+            print(f'bag ({compression}): {reader.message_count} messages, {size / 1e6:.1f} MB')
+        with (bag / 'arc.mcap').open('rb') as stream:
+            summary = make_reader(stream).get_summary()
+        assert summary is not None
+        chunks = len(summary.chunk_indexes)
+        # What a recorder killed by SIGKILL loses at most: its open chunk.
+        print(f'{chunks} chunks: {600.0 / chunks:.2f} s of trial per chunk')
         start = time.perf_counter()
         trial = read_trial(bag)
         read_s = time.perf_counter() - start

@@ -76,6 +76,34 @@ def test_trial_and_campaign(tmp_path: Path, short_configs, capsys) -> None:
         check_trial_complete(tmp_path / 'pid', repository_config() / 'larc_guidance.yaml')
 
 
+def test_bag_compression_zstd_writes_zstd_chunks_and_sqlite3_refuses_it(
+        tmp_path: Path, short_configs, capsys) -> None:
+    from larc_bringup.stack import plan_stack, StackSettings
+    from larc_common.params import ParameterError
+    from mcap.reader import make_reader
+
+    config = ['--config-dir', str(short_configs['dir']), '--quiet', '--window', '0', '60']
+    assert trial_main(['--backend', 'embedded', '--bag-compression', 'zstd', '--out',
+                       str(tmp_path / 'z'), *config]) == 0
+    with (tmp_path / 'z' / 'z.mcap').open('rb') as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None
+    assert {index.compression for index in summary.chunk_indexes} == {'zstd'}
+    assert check_trial_complete(tmp_path / 'z', short_configs['guidance']) == \
+        pytest.approx(60.0)
+    assert trial_main(['--backend', 'embedded', '--bag-compression', 'zstd', '--storage',
+                       'sqlite3', '--out', str(tmp_path / 's'), *config]) == 1
+    assert 'sqlite3 storage cannot compress' in capsys.readouterr().err.strip().splitlines()[-1]
+    assert not (tmp_path / 's').exists()
+    # The graph passes it to the recorder, and refuses sqlite3 before anything starts.
+    settings = StackSettings(config_dir=short_configs['dir'], bag=tmp_path / 'g',
+                             compression='zstd')
+    assert plan_stack(settings)[-1].overrides['compression'] == 'zstd'
+    with pytest.raises(ParameterError, match='--bag-compression zstd needs --storage mcap'):
+        plan_stack(StackSettings(config_dir=short_configs['dir'], bag=tmp_path / 'g',
+                                 storage='sqlite3', compression='zstd'))
+
+
 def test_bad_configuration_fails_cleanly(tmp_path: Path, short_configs, capsys) -> None:
     bad = tmp_path / 'bad'
     bad.mkdir()

@@ -207,3 +207,53 @@ def test_compare_in_the_graph_flies_the_model_error_as_embedded(short_configs, t
     for kind in ('mae', 'mse'):
         assert totals['ros'][kind]['total'] == pytest.approx(totals['embedded'][kind]['total'],
                                                              rel=0.02)
+
+
+def test_a_recorder_killed_mid_trial_leaves_its_complete_chunks_in_the_bag(short_configs,
+                                                                         tmp_path):
+    from larc_recording.bag import jazzy_typestore
+    from rosbags.highlevel import AnyReader
+
+    bag = tmp_path / 'killed'
+    trial = subprocess.Popen(
+        ['bash', str(RUN_SIL), '--backend', 'ros', '--config-dir', str(short_configs['dir']),
+         '--bag-compression', 'zstd', '--out', str(bag)], env=_env(67),
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60.0
+        partials: list[Path] = []
+        while not partials and time.monotonic() < deadline:
+            time.sleep(0.5)
+            partials = list(tmp_path.glob('.killed.partial-*/killed/killed.mcap'))
+        assert partials, 'the recorder never started its bag'
+        # Wait for a few 1 MiB chunks (of uncompressed records) to reach the file.
+        while partials[0].stat().st_size < 600_000 and time.monotonic() < deadline + 60.0:
+            time.sleep(0.5)
+        found = subprocess.run(['pgrep', '-f', f'larc_recorder .*{tmp_path}'],
+                               capture_output=True, text=True, check=False).stdout.split()
+        assert found, 'the recorder is not running'
+        os.kill(int(found[0]), 9)
+        _, stderr = trial.communicate(timeout=120.0)
+    finally:
+        if trial.poll() is None:
+            trial.kill()
+    assert trial.returncode == 1
+    last = stderr.strip().splitlines()[-1]
+    assert 'the trial failed: larc_recorder was killed by SIGKILL' in last
+    assert 'recorder killed by SIGKILL; recovered ' in last
+    assert last.rstrip().endswith(f's, into {bag}')
+    assert not list(tmp_path.glob('.killed*')), 'the staging directories are gone'
+    assert (bag / 'logs' / 'larc_recorder.log').is_file()
+    with AnyReader([bag], default_typestore=jazzy_typestore()) as reader:
+        count = sum(1 for _ in reader.messages())
+    assert f'recovered {count} messages, 0.0-' in last
+    trial_read = read_trial(bag)
+    assert trial_read.t[0] == 0.0 and 0.0 < trial_read.t[-1] < 60.0
+    # Up to the kill, the recovered odometry is the lockstep trajectory, to the last bit.
+    result = _run_sil('--backend', 'embedded', '--config-dir', str(short_configs['dir']),
+                      '--out', str(tmp_path / 'embedded'), domain=67)
+    assert result.returncode == 0, result.stderr[-3000:]
+    embedded_trial = read_trial(tmp_path / 'embedded')
+    n = len(trial_read.t)
+    assert np.array_equal(trial_read.t, embedded_trial.t[:n])
+    assert np.array_equal(trial_read.position, embedded_trial.position[:n])
