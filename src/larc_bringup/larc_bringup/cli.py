@@ -65,7 +65,7 @@ def _add_config_options(parser: argparse.ArgumentParser, model_error: float = 0.
     parser.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap',
                         help='bag storage (MCAP is the Jazzy default)')
     parser.add_argument('--bag-compression', choices=('none', 'zstd'), default='none',
-                        help='MCAP chunk compression of the bags (zstd: about 4x smaller)')
+                        help='MCAP chunk compression of the bags (zstd: 3.4x smaller)')
     parser.add_argument('--force', action='store_true',
                         help='overwrite outputs of an earlier run')
 
