@@ -103,7 +103,8 @@ class RecorderNode(Node):
             raise
         logger = self.get_logger()
         logger.info(f'recording {len(plan.recorded)} topics into {self.recording.path} '
-                    f'({config.storage}, compression {config.compression})')
+                    f'({config.storage}'
+                    + ('' if config.compression == 'none' else ', zstd chunks') + ')')
         skipped = plan.skipped_report(config.namespace)
         if skipped is not None:
             logger.warning(skipped)

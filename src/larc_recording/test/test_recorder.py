@@ -84,7 +84,7 @@ def test_config_requires_an_output_and_a_known_storage() -> None:
         return RecorderConfig.from_values(resolve_parameters(SCHEMA, values, source='test'))
 
     assert config(output='bags/a') == RecorderConfig(Path('bags/a'), 'mcap', '',
-                                                     ('auv/odometry',), (), 'none')
+                                                     ('auv/odometry',), ())
     assert config(output='b', storage='sqlite3', namespace='v1').storage == 'sqlite3'
     with pytest.raises(ParameterError, match='output is required'):
         config()
