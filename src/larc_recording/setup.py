@@ -13,7 +13,8 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/doc', glob('doc/*.md')),
     ],
-    install_requires=['setuptools', 'PyYAML>=6.0', 'rosbags>=0.11', 'mcap>=1.6'],
+    install_requires=['setuptools', 'PyYAML>=6.0', 'rosbags>=0.11', 'mcap>=1.6',
+                      'zstandard>=0.22'],
     python_requires='>=3.10',
     zip_safe=True,
     maintainer='LARC AUV team',
@@ -24,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'larc_recorder = larc_recording.recorder_node:main',
+            'larc_bag_recover = larc_recording.recover:main',
         ],
     },
 )
