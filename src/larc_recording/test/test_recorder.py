@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 import contextlib
+import functools
 import importlib.util
 import os
 from pathlib import Path
@@ -130,10 +131,15 @@ def test_connection_watch_reports_once_when_every_topic_has_a_publisher() -> Non
     assert watch.update({'/a': 1, '/b': 2}) is None
 
 
+@functools.cache
+def _typestore() -> Any:
+    return jazzy_typestore()  # built once: building one takes tens of milliseconds
+
+
 def _cdr_odometry(t: float) -> bytes:
     from larc_common import conversions as cv
 
-    typestore = jazzy_typestore()
+    typestore = _typestore()
     msg = cv.odometry_msg(cv.message_types_from_typestore(typestore), VehicleState(
         t=t, eta=(1.0, 2.0, 3.0, 0.0, 0.5), nu=(1.0, 0.0, 0.0, 0.0, 0.0)))
     return bytes(typestore.serialize_cdr(msg, topics.ODOMETRY.msgtype))

@@ -63,6 +63,7 @@ def _read(bag: Path) -> list[tuple[str, int, bytes]]:
         return [(connection.topic, t, raw) for connection, t, raw in reader.messages()]
 
 
+@pytest.mark.slow
 def test_cuts_at_every_record_boundary_and_inside_records_recover_the_complete_chunks(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     source = _complete_bag(tmp_path, monkeypatch)
