@@ -34,8 +34,9 @@ def test_a_killed_recorders_chunks_are_recovered_into_the_trial_bag(
         count = reader.message_count
         end = reader.end_time
     assert 0 < count < 1000
+    trial = tmp_path / 'trial'
     assert line == (f'recorder killed by SIGKILL; recovered {count} messages, '
-                    f'0.0-{(end - 1) * 1e-9:.1f} s, into {tmp_path / "trial"}')
+                    f'0.0-{(end - 1) * 1e-9:.1f} s, into {trial}')
     assert sorted(p.name for p in tmp_path.iterdir()) == ['complete', 'trial']
 
 
