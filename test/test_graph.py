@@ -133,6 +133,14 @@ def test_a_node_that_dies_is_named_with_its_status_and_log(short_configs, tmp_pa
     # the supervisor then reports the escalation it needed rather than hide it.
     assert 'the trial failed: larc_controller was killed by SIGKILL' in last
     assert str(bag / 'logs' / 'larc_controller.log') in last
+    # The bag up to that moment stays readable: the recorder was stopped, not killed.
+    from rosbags.rosbag2 import Reader
+
+    with Reader(bag) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        end_s = reader.end_time * 1e-9
+    assert counts['/auv/odometry'] > 0 and counts['/auv/wrench_command'] > 0
+    assert end_s < 60.0, 'the bag ends where the controller died, before the 60 s route'
 
 
 def _vehicle_route(short_configs, tmp_path) -> Path:
