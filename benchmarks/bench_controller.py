@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 import platform
 import time
 
@@ -31,13 +32,14 @@ from larc_dynamics_ctrl.messages import diagnostics_msg, estimates_msg
 import numpy as np
 from rosbags.typesys import get_typestore, Stores
 
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
 DURATION_S = 60.0
 DT = 0.01
 MISMATCH = (1.3, 0.7, 0.7) * 3
 
 
 def _controller(kind: str) -> DynamicController:
-    values = dict(load_parameters(SCHEMA, None, NODE_NAME))
+    values = dict(load_parameters(SCHEMA, CONFIG / 'larc_dynamics_ctrl.yaml', NODE_NAME))
     truth = derive_vehicle_parameters()
     theta = (truth.m22, truth.d_u, truth.d_uu, truth.m33 - truth.m11, truth.d_q, truth.d_qq,
              truth.m22 - truth.m11, truth.d_r, truth.d_rr)

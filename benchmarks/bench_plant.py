@@ -8,16 +8,19 @@ Each figure is the best of several repeats, to filter out other load on the mach
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import platform
 import time
 
-from auv_sim_node.config import build_noise, build_plant, SCHEMA, SimConfig
+from auv_sim_node.config import build_noise, build_plant, NODE_NAME, SCHEMA, SimConfig
 from auv_sim_node.disturbance import CompositeDisturbance
 from auv_sim_node.hydrodynamics import derive_vehicle_parameters
 from auv_sim_node.plant import Plant
 from larc_common import conversions as cv
-from larc_common.params import resolve_parameters
+from larc_common.params import read_ros_parameter_file, resolve_parameters
 from rosbags.typesys import get_typestore, Stores
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
 MISSION_S = 600.0
 
@@ -65,6 +68,7 @@ def main() -> None:
               f'600 s mission in {seconds:5.2f} s = {MISSION_S / seconds:6.0f}x real time')
 
     config = SimConfig.from_values(resolve_parameters(SCHEMA, {
+        **read_ros_parameter_file(CONFIG / 'auv_sim.yaml', NODE_NAME),
         'sensor_noise.enabled': True, 'sensor_noise.position_std': 0.05}, source='benchmark'))
     noise = build_noise(config)
     plant = build_plant(config)

@@ -39,7 +39,7 @@ import yaml
 
 __all__ = ['CONFIG', 'DISCOVERY_TIMEOUT_S', 'REPLY_TIMEOUT_S', 'DurabilityPolicy', 'Inbox',
            'NodeProcess', 'ParameterType', 'ReliabilityPolicy', 'RosGraph', 'claimed_domain',
-           'executable', 'params_file', 'run_to_exit', 'shipped_parameter']
+           'executable', 'params_file', 'run_to_exit', 'shipped_parameter', 'shipped_without']
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 """The shipped parameter files."""
@@ -112,6 +112,29 @@ def params_file(directory: Path, node: str, values: Mapping[str, Any]) -> Path:
     path = directory / f'{node}.override.yaml'
     path.write_text(yaml.safe_dump({f'/{node}': {'ros__parameters': dict(values)}}))
     return path
+
+
+def shipped_without(directory: Path, file_name: str, *names: str) -> Path:
+    """Write a copy of a shipped parameter file with parameters ``names`` (dotted) left out."""
+    document = yaml.safe_load((CONFIG / file_name).read_text())
+    for name in names:
+        *parents, leaf = name.split('.')
+        held = [section['ros__parameters'] for section in document.values()
+                if _holds(section['ros__parameters'], parents, leaf)]
+        assert len(held) == 1, f'{name} is not in exactly one section of {file_name}'
+        tree = held[0]
+        for key in parents:
+            tree = tree[key]
+        del tree[leaf]
+    path = directory / f'without.{file_name}'
+    path.write_text(yaml.safe_dump(document))
+    return path
+
+
+def _holds(tree: Any, parents: list[str], leaf: str) -> bool:
+    for key in parents:
+        tree = tree.get(key) if isinstance(tree, dict) else None
+    return isinstance(tree, dict) and leaf in tree
 
 
 def shipped_parameter(file_name: str, node: str, name: str) -> Any:

@@ -26,6 +26,11 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
+SEED_CONFIG = Path(__file__).resolve().parents[1] / 'config'
+SEED_FILES = {'sim_config': SEED_CONFIG / 'auv_sim.yaml',
+              'guidance_config': SEED_CONFIG / 'larc_guidance.yaml',
+              'controller_config': SEED_CONFIG / 'larc_dynamics_ctrl.yaml'}
+
 Main = Callable[[list[str]], int]
 PROGS: dict[str, tuple[Main, str]] = {
     'learn': (learn_cli.main, 'learn'), 'run_sil': (trial_main, 'run_sil.sh'),
@@ -39,8 +44,10 @@ def workspace(tmp_path_factory, short_configs) -> Path:
     Return a folder laid out as a user's runs: configs, a bag, a profile, a file, a folder.
 
     ``cfg/`` holds the 60 s route's parameter files, ``mpc/`` the same with an unknown
-    ``controller_type``, ``pid/`` with ``controller_type: pid``, ``k0/`` a bag flown on the
-    60 s route and ``seed_route.profile.csv`` a profile of the seed's 600 s route.
+    ``controller_type``, ``pid/`` with ``controller_type: pid``, ``unsafe/`` without the
+    cage radius, the simulator's step and thrust limit and the controller's surge inertia,
+    ``k0/`` a bag flown on the 60 s route and ``seed_route.profile.csv`` a profile of the
+    seed's 600 s route.
     """
     root = tmp_path_factory.mktemp('runs')
     shutil.copytree(short_configs['dir'], root / 'cfg')
@@ -50,6 +57,17 @@ def workspace(tmp_path_factory, short_configs) -> Path:
         text = controller.read_text()
         assert 'controller_type: arc ' in text
         controller.write_text(text.replace('controller_type: arc ', f'controller_type: {kind} '))
+    shutil.copytree(root / 'cfg', root / 'unsafe')
+    for name, lines in (('larc_guidance.yaml', ['      cage_radius: 9.7 ']),
+                        ('auv_sim.yaml', ['    dt: 0.01 ', '      tau1_max: 13.166 ']),
+                        ('larc_dynamics_ctrl.yaml', ['      m11: 4.5135 '])):
+        path = root / 'unsafe' / name
+        text = path.read_text()
+        for line in lines:
+            assert text.count(line) == 1, line
+            start = text.index(line)
+            text = text[:start] + text[text.index('\n', start) + 1:]
+        path.write_text(text)
     (root / 'half').mkdir()
     shutil.copy(root / 'cfg' / 'larc_guidance.yaml', root / 'half')
     assert trial_main(['--backend', 'embedded', '--quiet', '--config-dir', str(root / 'cfg'),
@@ -57,7 +75,7 @@ def workspace(tmp_path_factory, short_configs) -> Path:
     (root / 'a_file').write_text('not a bag, not a profile\n')
     (root / 'a_folder').mkdir()
     profile = root / 'seed_route.profile.csv'
-    seed_id = load_trial_inputs(TrialSettings()).trajectory.trajectory_id
+    seed_id = load_trial_inputs(TrialSettings(**SEED_FILES)).trajectory.trajectory_id
     save_profile(profile, FeedforwardProfile(np.array([0.0, 600.0]), np.zeros((2, 3)),
                                              ProfileMetadata(iteration=1,
                                                              trajectory_id=seed_id)))
@@ -97,6 +115,7 @@ def _refused(prog: str, argv: list[str], root: Path, capsys,
 LEARN = ['k0', '--config', 'cfg/larc_guidance.yaml']
 TRIAL = ['--backend', 'embedded', '--quiet', '--config-dir', 'cfg']
 CAMPAIGN = ['--quiet', '--iterations', '1', '--config-dir', 'cfg', '--window', '0', '60']
+DEMO = ['--config', 'cfg/auv_sim.yaml']
 COMPARE = ['--quiet', '--jobs', '1', '--controllers', 'pid', '--config-dir', 'cfg',
            '--window', '0', '60']
 
@@ -144,6 +163,21 @@ CASES = [
     pytest.param('run_sil', ['--backend', 'embedded', '--config-dir', 'mpc', '--out', 'k1'], 1,
                  ["controller_type 'mpc' in mpc/larc_dynamics_ctrl.yaml is unknown; write one "
                   'of arc, rc, pid there'], id='run_sil-controller-file-unknown'),
+    # What a vehicle's safety depends on has no default: every missing one is named.
+    pytest.param('learn', ['k0', '--config', 'unsafe/larc_guidance.yaml', '--out',
+                           'k1.profile.csv'], 1,
+                 ['unsafe/larc_guidance.yaml lacks parameter without a default: '
+                  'trajectory.cage_radius;', "config/ holds the seed vehicle's values"],
+                 id='learn-config-without-cage-radius'),
+    pytest.param('learn', ['k0', '--out', 'k1.profile.csv'], 2,
+                 ['the following arguments are required: --config'],
+                 id='learn-config-not-given'),
+    pytest.param('run_sil', ['--backend', 'embedded', '--config-dir', 'unsafe', '--out', 'k1'],
+                 1, ['unsafe/auv_sim.yaml lacks 2 parameters without a default: dt, '
+                     'vehicle.tau1_max; unsafe/larc_guidance.yaml lacks parameter without a '
+                     'default: trajectory.cage_radius; unsafe/larc_dynamics_ctrl.yaml lacks '
+                     'parameter without a default: vehicle.m11;'],
+                 id='run_sil-every-missing-key-of-every-file'),
     # Option values no trial can fly: argparse's exit 2, before anything runs.
     pytest.param('run_sil', [*TRIAL, '--model-error', 'nan', '--out', 'k1'], 2,
                  ['--model-error must be in [0, 1)', 'got nan'], id='run_sil-model-error-nan'),
@@ -200,15 +234,18 @@ CASES = [
                  ["controller_type 'mpc' in mpc/larc_dynamics_ctrl.yaml is unknown"],
                  id='compare-controller-file-unknown'),
     # plant_demo
-    pytest.param('plant_demo', ['--out', 'a_file'], 1,
+    pytest.param('plant_demo', [*DEMO, '--out', 'a_file'], 1,
                  ['a_file is a file; --force replaces directories only'],
                  id='plant_demo-out-file'),
-    pytest.param('plant_demo', ['--out', 'a_file/demo'], 1,
+    pytest.param('plant_demo', [*DEMO, '--out', 'a_file/demo'], 1,
                  ['a_file is a file, so a_file/demo cannot be created'],
                  id='plant_demo-out-parent-is-a-file'),
-    pytest.param('plant_demo', ['--yaw-rate', 'nan', '--out', 'demo'], 2,
+    pytest.param('plant_demo', [*DEMO, '--yaw-rate', 'nan', '--out', 'demo'], 2,
                  ['--yaw-rate must be a finite rate [rad/s], got nan'],
                  id='plant_demo-yaw-rate-nan'),
+    pytest.param('plant_demo', ['--config', 'unsafe/auv_sim.yaml', '--out', 'demo'], 1,
+                 ['unsafe/auv_sim.yaml lacks 2 parameters without a default: dt, '
+                  'vehicle.tau1_max;'], id='plant_demo-vehicle-without-thrust-limit'),
 ]
 
 
@@ -224,7 +261,8 @@ def test_bad_input_is_refused_in_one_line_and_writes_nothing(
 
 # Inputs the stack already refused before issue 13; kept so that they stay refused.
 GUARDS = [
-    pytest.param('learn', ['a_file', '--out', 'k1.profile.csv'], 1,
+    pytest.param('learn', ['a_file', '--config', 'cfg/larc_guidance.yaml', '--out',
+                           'k1.profile.csv'], 1,
                  ['a_file is not a rosbag2 directory', 'give the directory'],
                  id='learn-not-a-bag'),
     pytest.param('learn', [*LEARN, '--previous', 'seed_route.profile.csv', '--out',
@@ -278,7 +316,7 @@ def test_the_controller_files_type_is_flown_unless_the_flag_overrides_it(
     assert load_trial_inputs(TrialSettings(**files)).controller.controller_type == 'pid'
     flagged = TrialSettings(controller_type='rc', **files)
     assert load_trial_inputs(flagged).controller.controller_type == 'rc'
-    assert load_trial_inputs(TrialSettings()).controller.controller_type == 'arc'
+    assert load_trial_inputs(TrialSettings(**SEED_FILES)).controller.controller_type == 'arc'
 
 
 @pytest.mark.parametrize(('flag', 'flown'), [([], 'PID'), (['--controller', 'rc'], 'RC')])

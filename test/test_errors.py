@@ -2,6 +2,7 @@
 
 from collections.abc import Callable
 import importlib
+from pathlib import Path
 import pkgutil
 from types import ModuleType
 
@@ -16,7 +17,7 @@ from larc_bringup.graph import GraphError
 from larc_common.conversions import FrameError
 from larc_common.errors import UserError
 from larc_common.files import OutputExistsError, OutputPathError
-from larc_common.params import ParameterError
+from larc_common.params import MissingParametersError, ParameterError
 from larc_guidance.profile import ProfileError
 from larc_guidance.trajectory import TrajectoryError
 from larc_guidance.trial_clock import OdometryTimeoutError
@@ -31,6 +32,9 @@ USER_ERRORS = {
     LockstepTimeoutError: RuntimeError, GraphError: RuntimeError,
     OdometryTimeoutError: RuntimeError, CdrLayoutError: ValueError, BagRecoveryError: ValueError,
 }
+# Errors built from data, not from a message; each is a subclass of a user error above.
+STRUCTURED_ERRORS = {MissingParametersError: ParameterError}
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
 PACKAGES = ('larc_common', 'auv_sim_node', 'larc_guidance', 'larc_dynamics_ctrl', 'ilc_learner',
             'larc_recording', 'larc_bringup')
 
@@ -41,6 +45,21 @@ def test_user_errors_keep_their_standard_base(error: type[Exception]) -> None:
     assert issubclass(error, USER_ERRORS[error])
     raised = error('the problem; the fix')
     assert str(raised) == 'the problem; the fix'
+
+
+def test_missing_parameters_are_named_in_one_line_file_by_file() -> None:
+    assert issubclass(MissingParametersError, STRUCTURED_ERRORS[MissingParametersError])
+    error = MissingParametersError.merged([
+        MissingParametersError({'sim.yaml': ['vehicle.m11', 'dt']}),
+        MissingParametersError({'guidance.yaml': ['trajectory.cage_radius']}),
+        MissingParametersError({'guidance.yaml': ['trajectory.cage_radius']})])
+    assert error.missing == {'sim.yaml': ['dt', 'vehicle.m11'],
+                             'guidance.yaml': ['trajectory.cage_radius']}
+    text = str(error)
+    assert '\n' not in text
+    assert text.startswith('sim.yaml lacks 2 parameters without a default: dt, vehicle.m11; '
+                           'guidance.yaml lacks parameter without a default: '
+                           'trajectory.cage_radius; ')
 
 
 def _defined_errors() -> set[str]:
@@ -58,22 +77,23 @@ def _defined_errors() -> set[str]:
 
 
 def test_every_error_class_of_the_stack_is_decided() -> None:
-    listed = {f'{error.__module__}.{error.__name__}' for error in USER_ERRORS}
+    listed = {f'{error.__module__}.{error.__name__}'
+              for error in [*USER_ERRORS, *STRUCTURED_ERRORS]}
     assert _defined_errors() == listed | {'larc_common.errors.UserError'}
 
 
 # Each command line, and a function it calls inside its error handling.
 CLIS = [
-    pytest.param('learn', learn_cli.main, learn_cli, 'learn', ['bag', '--out', 'k1.csv'],
-                 id='learn'),
+    pytest.param('learn', learn_cli.main, learn_cli, 'learn',
+                 ['bag', '--config', 'g.yaml', '--out', 'k1.csv'], id='learn'),
     pytest.param('run_sil', cli.trial_main, cli, '_resolve_backend', ['--out', 'bag'],
                  id='run_sil'),
     pytest.param('campaign', cli.campaign_main, cli, '_resolve_backend', ['--out', 'c'],
                  id='campaign'),
     pytest.param('compare', cli.compare_main, cli, '_resolve_backend', ['--out', 'c'],
                  id='compare'),
-    pytest.param('plant_demo', demo.main, demo, 'run_demo', ['--out', 'demo'],
-                 id='plant_demo'),
+    pytest.param('plant_demo', demo.main, demo, 'run_demo',
+                 ['--config', str(CONFIG / 'auv_sim.yaml'), '--out', 'demo'], id='plant_demo'),
 ]
 
 

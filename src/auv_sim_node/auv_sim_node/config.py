@@ -2,24 +2,25 @@
 Parameters of the simulator: the schema the node declares and the runners load.
 
 The schema is the single list of the simulator's parameters, with defaults, units and
-ranges; ``config/auv_sim.yaml`` sets them for the seed's scenario. :func:`build_plant` turns
-validated values into a :class:`~auv_sim_node.plant.Plant` and the odometry noise.
+ranges; ``config/auv_sim.yaml`` sets them for the seed's scenario. The step ``dt`` and the
+vehicle's coefficients and actuator limits have no default: they describe one vehicle.
+:func:`build_plant` turns validated values into a :class:`~auv_sim_node.plant.Plant` and
+the odometry noise.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 import math
 from typing import Any, cast
 
 from auv_sim_node.disturbance import CHANNELS, CompositeDisturbance, SEED_COMPONENTS, Sinusoid
-from auv_sim_node.hydrodynamics import derive_vehicle_parameters, rounded
 from auv_sim_node.plant import Plant
 from auv_sim_node.sensor_noise import NoiseLevels, OdometryNoise
 from auv_sim_node.stepping import StartGate
 from auv_sim_node.vehicle import VehicleParameters
-from larc_common.params import ParameterError, ParamSpec, ParamValue
+from larc_common.params import ParameterError, ParamSpec, ParamValue, required
 from larc_common.state import Eta, Nu
 
 NODE_NAME = 'auv_sim_node'
@@ -42,9 +43,8 @@ _VEHICLE_DOC = {
 
 
 def _schema() -> tuple[ParamSpec, ...]:
-    vehicle = derive_vehicle_parameters()
     specs = [
-        ParamSpec('dt', 0.01, 'integration step and odometry period [s]', 1e-4, 1.0),
+        required('dt', 'double', 'integration step and odometry period [s]', 1e-4, 1.0),
         ParamSpec('real_time_factor', 1.0,
                   'simulated seconds per wall-clock second (ROS node only) [-]', 0.01, 1000.0),
         ParamSpec('actuator_time_constant', 0.0,
@@ -87,10 +87,10 @@ def _schema() -> tuple[ParamSpec, ...]:
         ParamSpec('sensor_noise.linear_velocity_std', 0.0, 'u, v, w noise [m/s]', 0.0, 10.0),
         ParamSpec('sensor_noise.angular_velocity_std', 0.0, 'q, r noise [rad/s]', 0.0, 10.0),
     ]
-    for name, value in asdict(vehicle).items():
-        low = 0.0 if name.startswith('d_') else 1e-9
-        specs.append(ParamSpec(f'vehicle.{name}', rounded(value), _VEHICLE_DOC[name],
-                               low, 1e6))
+    for field in fields(VehicleParameters):
+        low = 0.0 if field.name.startswith('d_') else 1e-9
+        specs.append(required(f'vehicle.{field.name}', 'double', _VEHICLE_DOC[field.name],
+                              low, 1e6))
     for channel in CHANNELS:
         terms = SEED_COMPONENTS[channel]
         specs += [

@@ -121,9 +121,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog='plant_demo', description=__doc__.split('\n\n')[0],
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    parser.add_argument('--config', type=Path, default=None,
-                        help='ROS 2 parameter file of auv_sim_node (default: built-in values, '
-                             'equal to config/auv_sim.yaml)')
+    parser.add_argument('--config', type=Path, required=True,
+                        help="ROS 2 parameter file of auv_sim_node: the vehicle (the seed's is "
+                             'config/auv_sim.yaml)')
     parser.add_argument('--duration', type=float, default=300.0, help='simulated time [s]')
     parser.add_argument('--yaw-rate', type=float, default=0.14,
                         help='yaw rate of the turn in the second half [rad/s]')

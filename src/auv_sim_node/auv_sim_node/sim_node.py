@@ -41,7 +41,8 @@ class AuvSimNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        self._config = SimConfig.from_values(declare_parameters(self, SCHEMA))
+        declared = declare_parameters(self, SCHEMA)
+        self._config = SimConfig.from_values(declared.values)
         self._plant = build_plant(self._config)
         self._noise = build_noise(self._config)
         self._hold = CommandHold()
@@ -99,6 +100,7 @@ class AuvSimNode(Node):
         self.get_logger().info(
             f'simulating at dt = {config.dt} s, {pace}, disturbance {onset}'
             + ('' if config.publish_clock else ', as a vehicle driver on the ROS clock'))
+        declared.log_defaults(self)
 
     def _on_command(self, msg: WrenchStamped) -> None:
         try:

@@ -4,16 +4,27 @@ from pathlib import Path
 
 from auv_sim_node.config import build_noise, build_plant, NODE_NAME, SCHEMA, SimConfig
 from auv_sim_node.disturbance import SEED_COMPONENTS
-from larc_common.params import load_parameters, ParameterError
+from larc_common.params import (
+    load_parameters,
+    MissingParametersError,
+    ParameterError,
+    read_ros_parameter_file,
+    resolve_parameters,
+)
 import pytest
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'auv_sim.yaml'
 
 
 def _with(tmp_path: Path, text: str) -> Path:
+    """Write the shipped file as the ``/**`` section, with ``text`` in the node's own."""
     path = tmp_path / 'sim.yaml'
-    path.write_text(f'{NODE_NAME}:\n  ros__parameters:\n' + text, encoding='utf-8')
+    shipped = CONFIG.read_text(encoding='utf-8').replace(f'{NODE_NAME}:\n', '/**:\n', 1)
+    path.write_text(f'{shipped}{NODE_NAME}:\n  ros__parameters:\n' + text, encoding='utf-8')
     return path
+
+
+REQUIRED = [spec.name for spec in SCHEMA if spec.required]
 
 
 def test_shipped_config_gives_the_seed_scenario() -> None:
@@ -32,12 +43,38 @@ def test_shipped_config_gives_the_seed_scenario() -> None:
     assert build_noise(config) is None
 
 
-def test_defaults_equal_the_shipped_file() -> None:
-    from_file = load_parameters(SCHEMA, CONFIG, NODE_NAME)
-    defaults = load_parameters(SCHEMA, None, NODE_NAME)
-    assert set(from_file) == set(defaults)
-    for name, value in defaults.items():
-        assert from_file[name] == pytest.approx(value, rel=1e-12), name
+def test_the_step_and_the_vehicle_have_no_default_and_the_file_sets_them() -> None:
+    assert REQUIRED == ['dt', *(f'vehicle.{name}' for name in
+                                ('m11', 'm22', 'm33', 'm55', 'm66', 'd_u', 'd_v', 'd_w', 'd_q',
+                                 'd_r', 'd_uu', 'd_vv', 'd_ww', 'd_qq', 'd_rr', 'weight',
+                                 'buoyancy', 'restoring_moment', 'tau1_max', 'tau2_max',
+                                 'tau3_max'))]
+    from_file = read_ros_parameter_file(CONFIG, NODE_NAME)
+    for spec in SCHEMA:
+        if spec.required:
+            assert spec.name in from_file, spec.name
+        elif spec.name in from_file:  # what the file leaves out is the same as its default
+            assert spec.check(from_file[spec.name], source='') == spec.default, spec.name
+
+
+@pytest.mark.parametrize('name', REQUIRED)
+def test_a_file_without_the_step_or_a_vehicle_value_is_refused_naming_it(name: str) -> None:
+    given = read_ros_parameter_file(CONFIG, NODE_NAME)
+    del given[name]
+    with pytest.raises(MissingParametersError) as refused:
+        resolve_parameters(SCHEMA, given, source='vehicle.yaml')
+    assert refused.value.missing == {'vehicle.yaml': [name]}
+    assert f'vehicle.yaml lacks parameter without a default: {name};' in str(refused.value)
+
+
+def test_an_empty_file_is_refused_naming_every_missing_key(tmp_path: Path) -> None:
+    path = tmp_path / 'empty.yaml'
+    path.write_text(f'{NODE_NAME}:\n  ros__parameters:\n    publish_tf: false\n')
+    with pytest.raises(MissingParametersError) as refused:
+        load_parameters(SCHEMA, path, NODE_NAME)
+    assert refused.value.missing == {str(path): sorted(REQUIRED)}
+    assert f'lacks {len(REQUIRED)} parameters without a default: dt, vehicle.buoyancy' in str(
+        refused.value)
 
 
 def test_integer_for_a_double_is_refused_like_rclpy_does(tmp_path: Path) -> None:

@@ -120,6 +120,16 @@ def test_bad_parameter_exits_1_with_one_line(tmp_path: Path, value: float, domai
     assert 'Traceback' not in result.stdout + result.stderr
 
 
+def test_a_file_without_the_step_and_a_thrust_limit_names_both(tmp_path: Path) -> None:
+    unsafe = graph.shipped_without(tmp_path, 'auv_sim.yaml', 'dt', 'vehicle.tau2_max')
+    result = graph.run_to_exit('auv_sim_node', unsafe, tmp_path=tmp_path, domain=206)
+    assert result.returncode == 1, result.stderr
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f'{NODE_NAME}: node {NODE_NAME} lacks 2 parameters without a '
+                           'default: dt, vehicle.tau2_max; ')
+    assert 'Traceback' not in result.stdout + result.stderr
+
+
 def _terminal_surge_speed(tau1: float) -> float:
     """Steady surge speed under thrust ``tau1`` [N]: tau1 = d_u u + d_uu u^2 (seed eq. (3))."""
     d_u = graph.shipped_parameter('auv_sim.yaml', NODE_NAME, 'vehicle.d_u')

@@ -32,9 +32,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help='profile file to write (never overwritten without --force)')
     parser.add_argument('--previous', type=Path, default=None,
                         help='profile the trial was flown with; omit for iteration 0 (ARC)')
-    parser.add_argument('--config', type=Path, default=None,
-                        help='guidance parameter file the trial was flown with (for the '
-                             "route); default: the seed's route")
+    parser.add_argument('--config', type=Path, required=True,
+                        help='guidance parameter file the trial was flown with: the route '
+                             "(the seed's is config/larc_guidance.yaml)")
     parser.add_argument('--gain', type=float, default=DEFAULT_GAIN,
                         help='learning gain L_s of eq. (4) (the seed prints 0.35; see '
                              'ilc_learner.update)')

@@ -77,7 +77,7 @@ def check_trial(trial: Trial, trajectory: Trajectory, previous: FeedforwardProfi
                          f'{mismatch:.4f} m apart): {hint}')
 
 
-def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | None,
+def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path,
           gain: float, q_filter: QFilter, dt: float, force: bool,
           lead: float = DEFAULT_LEAD_S, window: tuple[float, float] = DEFAULT_WINDOW,
           names: TrialTopics = CONTRACT_TOPICS) -> tuple[FeedforwardProfile, dict[str, float]]:
@@ -95,7 +95,7 @@ def learn(bag: Path, out: Path, *, previous_path: Path | None, config: Path | No
     previous_path
         The profile the trial was flown with, or None for iteration 0.
     config
-        Guidance parameter file the trial was flown with (the route); None: the seed's.
+        Guidance parameter file the trial was flown with (the route).
     gain, q_filter, lead
         Learning gain ``L_s``, Q-filter and phase lead [s] of eq. (4)
         (:func:`ilc_learner.update.next_feedforward`).

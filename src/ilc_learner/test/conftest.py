@@ -19,7 +19,7 @@ TRIAL_TOPICS = [topics.CLOCK, topics.ODOMETRY, topics.REFERENCE, topics.FEEDFORW
 
 def guidance_config(path: Path, trajectory: NetCageSpiral = SHORT) -> Path:
     """Write a guidance parameter file for ``trajectory``."""
-    lines = ['/**:', '  ros__parameters:', '    trajectory:']
+    lines = ['/**:', '  ros__parameters:', '    trajectory:', '      kind: net_cage_spiral']
     for name in ('cage_radius', 'spiral_duration', 'spiral_turn_rate', 'helix_duration',
                  'helix_turn_rate', 'start_depth', 'depth_span'):
         lines.append(f'      {name}: {float(getattr(trajectory, name))!r}')

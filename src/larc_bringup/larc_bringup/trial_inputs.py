@@ -8,7 +8,7 @@ before it returns.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 import math
 from pathlib import Path
@@ -16,7 +16,13 @@ from pathlib import Path
 from auv_sim_node.config import NODE_NAME as SIM_NODE
 from auv_sim_node.config import SCHEMA as SIM_SCHEMA
 from auv_sim_node.config import SimConfig
-from larc_common.params import load_parameters, ParameterError, ParamValue
+from larc_common.params import (
+    load_parameters,
+    MissingParametersError,
+    ParameterError,
+    ParamSpec,
+    ParamValue,
+)
 from larc_dynamics_ctrl.config import CONTROLLER_TYPES, ControllerConfig
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
 from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
@@ -40,6 +46,9 @@ class TrialSettings:
 
     Attributes
     ----------
+    sim_config, guidance_config, controller_config
+        ROS 2 parameter files of the simulator, the trajectory publisher and guidance, and
+        the controller. Required: the route, the step and the vehicle have no defaults.
     controller_type
         ``arc``, ``rc`` or ``pid`` (LARC is ``arc`` with a profile); None flies the
         ``controller_type`` of ``controller_config`` (``arc`` by default), so a command line
@@ -48,8 +57,6 @@ class TrialSettings:
         ILC feedforward profile, or None.
     bag
         Bag directory to write, or None to record nothing.
-    sim_config, guidance_config, controller_config
-        ROS 2 parameter files; None uses each node's defaults (the seed scenario).
     storage
         ``mcap`` or ``sqlite3``.
     compression
@@ -64,12 +71,12 @@ class TrialSettings:
 
     """
 
+    sim_config: Path
+    guidance_config: Path
+    controller_config: Path
     controller_type: str | None = None
     profile: Path | None = None
     bag: Path | None = None
-    sim_config: Path | None = None
-    guidance_config: Path | None = None
-    controller_config: Path | None = None
     storage: str = 'mcap'
     compression: str = 'none'
     overwrite: bool = False
@@ -121,11 +128,12 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
             CONTROLLER_TYPES:
         raise ParameterError(f'controller type {settings.controller_type!r} is unknown; use '
                              f'one of {CONTROLLER_TYPES}')
-    sim = SimConfig.from_values(load_parameters(SIM_SCHEMA, settings.sim_config, SIM_NODE))
-    guidance_values = load_parameters(GUIDANCE_SCHEMA, settings.guidance_config,
-                                      GUIDANCE_NODE)
-    publisher_values = load_parameters(PUBLISHER_SCHEMA, settings.guidance_config,
-                                       PUBLISHER_NODE)
+    sim_values, publisher_values, guidance_values, controller_values = load_all_parameters(
+        (SIM_SCHEMA, settings.sim_config, SIM_NODE),
+        (PUBLISHER_SCHEMA, settings.guidance_config, PUBLISHER_NODE),
+        (GUIDANCE_SCHEMA, settings.guidance_config, GUIDANCE_NODE),
+        (CONTROLLER_SCHEMA, settings.controller_config, CONTROLLER_NODE))
+    sim = SimConfig.from_values(sim_values)
     trajectory = build_trajectory(publisher_values)
     if build_trajectory(guidance_values).trajectory_id != trajectory.trajectory_id:
         raise ParameterError('the trajectory publisher and guidance sections describe '
@@ -136,8 +144,6 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
         raise ParameterError(f'the lockstep runner needs the reference rate ({rate} Hz) to '
                              f'match the simulator step dt = {sim.dt} s')
     profile = load_profile(settings.profile) if settings.profile is not None else None
-    controller_values = load_parameters(CONTROLLER_SCHEMA, settings.controller_config,
-                                        CONTROLLER_NODE)
     configured = configured_controller_type(controller_values, settings.controller_config)
     controller = ControllerConfig.from_values({
         **controller_values, **model_error_overrides(controller_values, settings.model_error),
@@ -146,8 +152,32 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
                        profile=profile, controller=controller)
 
 
+def load_all_parameters(*files: tuple[Iterable[ParamSpec], Path, str]
+                        ) -> list[dict[str, ParamValue]]:
+    """
+    Load ``(schema, path, node name)`` files; one error names every missing parameter.
+
+    Raises
+    ------
+    larc_common.params.MissingParametersError
+        Naming, file by file, every parameter without a default that is not set.
+    larc_common.params.ParameterError
+        For any other problem, of the first file that has one.
+
+    """
+    values, missing = [], []
+    for schema, path, node_name in files:
+        try:
+            values.append(load_parameters(schema, path, node_name))
+        except MissingParametersError as exc:
+            missing.append(exc)
+    if missing:
+        raise MissingParametersError.merged(missing)
+    return values
+
+
 def configured_controller_type(controller_values: Mapping[str, ParamValue],
-                               controller_config: Path | None) -> str:
+                               controller_config: Path) -> str:
     """
     Return the ``controller_type`` a controller parameter file sets, checked.
 
@@ -163,10 +193,9 @@ def configured_controller_type(controller_values: Mapping[str, ParamValue],
     kind = controller_values['controller_type']
     assert isinstance(kind, str)
     if kind not in CONTROLLER_TYPES:
-        source = 'the defaults' if controller_config is None else str(controller_config)
         choices = ', '.join(CONTROLLER_TYPES)
-        raise ParameterError(f'controller_type {kind!r} in {source} is unknown; write one of '
-                             f'{choices} there (LARC is arc with a profile)')
+        raise ParameterError(f'controller_type {kind!r} in {controller_config} is unknown; '
+                             f'write one of {choices} there (LARC is arc with a profile)')
     return kind
 
 

@@ -29,6 +29,40 @@ class ParameterError(UserError, ValueError):
     """A parameter file or value is invalid; the message says which and how to fix it."""
 
 
+KINDS = ('bool', 'integer', 'double', 'string', 'bool_array', 'integer_array', 'double_array',
+         'string_array')
+"""The ROS 2 parameter types a schema uses."""
+
+
+class MissingParametersError(ParameterError):
+    """
+    Parameters without a default were not set.
+
+    ``missing`` maps where they were looked for (a file and node, a node) to their names;
+    errors of several files merge with :meth:`merged`, so one message names every one.
+    """
+
+    def __init__(self, missing: Mapping[str, Iterable[str]]) -> None:
+        self.missing = {source: sorted(names) for source, names in missing.items()}
+        parts = []
+        for source, names in self.missing.items():
+            what = 'parameter' if len(names) == 1 else f'{len(names)} parameters'
+            parts.append(f'{source} lacks {what} without a default: {", ".join(names)}')
+        super().__init__('; '.join(parts) + "; these set the vehicle's route, time step, "
+                         'actuator limits or coefficients, so nothing fills them in: set them '
+                         "under the node's ros__parameters (config/ holds the seed vehicle's "
+                         'values)')
+
+    @classmethod
+    def merged(cls, errors: Iterable[MissingParametersError]) -> MissingParametersError:
+        """Return one error naming what every one of ``errors`` names."""
+        missing: dict[str, list[str]] = {}
+        for error in errors:
+            for source, names in error.missing.items():
+                missing.setdefault(source, []).extend(names)
+        return cls({source: sorted(set(names)) for source, names in missing.items()})
+
+
 @dataclass(frozen=True)
 class ParamSpec:
     """
@@ -40,21 +74,37 @@ class ParamSpec:
         Dotted parameter name, e.g. ``'vehicle.m11'``.
     default
         Default value; its Python type fixes the ROS parameter type (``float`` is ``double``,
-        a tuple of floats is ``double_array``, and so on).
+        a tuple of floats is ``double_array``, and so on). None: the parameter has no default
+        and must be set (see :func:`required`).
     description
         One line, with the unit in brackets, e.g. ``'surge inertia m11 incl. added mass [kg]'``.
     minimum, maximum
         Inclusive bounds for numeric scalars and for every element of numeric arrays.
+    value_type
+        ROS type name (one of :data:`KINDS`) of a parameter without a default.
+    needed_when
+        For a parameter without a default: ``(other, value)`` makes it needed only while the
+        parameter ``other`` has ``value`` (the spiral's geometry only for the spiral route).
 
     """
 
     name: str
-    default: ParamValue
+    default: ParamValue | None
     description: str
     minimum: float | None = None
     maximum: float | None = None
+    value_type: str | None = None
+    needed_when: tuple[str, ParamValue] | None = None
 
     def __post_init__(self) -> None:
+        if self.default is None:
+            if self.value_type not in KINDS:
+                raise TypeError(f'{self.name}: a parameter without a default needs a '
+                                f'value_type, one of {KINDS}')
+            return
+        if self.value_type is not None or self.needed_when is not None:
+            raise TypeError(f'{self.name}: value_type and needed_when are for parameters '
+                            'without a default')
         if isinstance(self.default, list):
             raise TypeError(f'{self.name}: give array defaults as tuples')
         if isinstance(self.default, tuple) and not self.default:
@@ -64,7 +114,21 @@ class ParamSpec:
     @property
     def kind(self) -> str:
         """ROS parameter type name: bool, integer, double, string or ``<type>_array``."""
+        if self.default is None:
+            return str(self.value_type)
         return _kind_of(self.default)
+
+    @property
+    def required(self) -> bool:
+        """Whether the parameter has no default (it must be set where it is needed)."""
+        return self.default is None
+
+    def needed(self, values: Mapping[str, Any]) -> bool:
+        """Return whether a parameter without a default must be set, given the others."""
+        if self.needed_when is None:
+            return True
+        other, value = self.needed_when
+        return values.get(other) == value
 
     def check(self, value: Any, *, source: str) -> ParamValue:
         """Return ``value`` converted to the spec's Python type, or raise ParameterError."""
@@ -94,6 +158,19 @@ class ParamSpec:
                     f'{self.name} in {source}: {number!r} is above the maximum {self.maximum!r}'
                     f' ({self.description})')
         return value  # type: ignore[no-any-return]
+
+
+def required(name: str, value_type: str, description: str, minimum: float | None = None,
+             maximum: float | None = None, *,
+             when: tuple[str, ParamValue] | None = None) -> ParamSpec:
+    """
+    Declare a parameter without a default: one the vehicle's safety depends on.
+
+    Route geometry, time step, actuator limits and vehicle coefficients are of this kind: a
+    file that leaves one out must not fly the seed's value on another vehicle or cage.
+    """
+    return ParamSpec(name, None, description, minimum, maximum, value_type=value_type,
+                     needed_when=when)
 
 
 def _is_supported(value: Any) -> bool:
@@ -192,10 +269,15 @@ def resolve_parameters(schema: Iterable[ParamSpec], overrides: Mapping[str, Any]
     """
     Validate ``overrides`` against ``schema`` and fill in defaults.
 
+    A parameter without a default that is not needed (see :attr:`ParamSpec.needed_when`) and
+    not set is absent from the result.
+
     Raises
     ------
     ParameterError
-        On an unknown name (likely a typo), a wrong type, or a value out of range.
+        On an unknown name (likely a typo), a wrong type or a value out of range; a
+        :class:`MissingParametersError` naming every parameter without a default that
+        ``overrides`` lacks.
 
     """
     specs = {spec.name: spec for spec in schema}
@@ -204,14 +286,21 @@ def resolve_parameters(schema: Iterable[ParamSpec], overrides: Mapping[str, Any]
         raise ParameterError(
             'unknown parameter(s) ' + ', '.join(unknown) + f' in {source}; known parameters: '
             + ', '.join(sorted(specs)))
-    return {name: spec.check(overrides[name], source=source) if name in overrides
-            else spec.default for name, spec in specs.items()}
+    values: dict[str, ParamValue] = {}
+    for name, spec in specs.items():
+        if name in overrides:
+            values[name] = spec.check(overrides[name], source=source)
+        elif spec.default is not None:
+            values[name] = spec.default
+    missing = [name for name, spec in specs.items()
+               if name not in values and spec.needed(values)]
+    if missing:
+        raise MissingParametersError({source: missing})
+    return values
 
 
-def load_parameters(schema: Iterable[ParamSpec], path: str | Path | None,
+def load_parameters(schema: Iterable[ParamSpec], path: str | Path,
                     node_name: str) -> dict[str, ParamValue]:
-    """Load and validate a node's parameters from a file; defaults only when ``path`` is None."""
-    if path is None:
-        return resolve_parameters(schema, {}, source='defaults')
+    """Load and validate a node's parameters from a ROS 2 parameter file."""
     return resolve_parameters(schema, read_ros_parameter_file(path, node_name),
                               source=str(path))

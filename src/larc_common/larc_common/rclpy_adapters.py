@@ -9,12 +9,18 @@ from __future__ import annotations
 
 import array
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 import math
 import sys
 from typing import Any
 
 from larc_common.errors import UserError
-from larc_common.params import ParameterError, ParamSpec, ParamValue
+from larc_common.params import (
+    MissingParametersError,
+    ParameterError,
+    ParamSpec,
+    ParamValue,
+)
 from larc_common.topics import QosSpec
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
@@ -22,6 +28,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 
@@ -39,34 +46,75 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     return desc
 
 
-def declare_parameters(node: Node, schema: Iterable[ParamSpec]) -> dict[str, ParamValue]:
-    """
-    Declare every parameter of ``schema`` on ``node`` and return the validated values.
+_TYPES = {
+    'bool': Parameter.Type.BOOL, 'integer': Parameter.Type.INTEGER,
+    'double': Parameter.Type.DOUBLE, 'string': Parameter.Type.STRING,
+    'bool_array': Parameter.Type.BOOL_ARRAY, 'integer_array': Parameter.Type.INTEGER_ARRAY,
+    'double_array': Parameter.Type.DOUBLE_ARRAY, 'string_array': Parameter.Type.STRING_ARRAY,
+}
 
-    rclpy enforces types and scalar ranges at declaration; array elements are checked here
-    with the same rules as the ROS-free loader, so both executors accept the same files.
+
+@dataclass(frozen=True)
+class DeclaredParameters:
+    """A node's validated parameter values, and which of them took their defaults."""
+
+    values: dict[str, ParamValue]
+    defaulted: tuple[str, ...]
+
+    def log_defaults(self, node: Node) -> None:
+        """Log once which parameters took their defaults (a node's last word at start)."""
+        names = ', '.join(self.defaulted) if self.defaulted else 'none'
+        node.get_logger().info(f'{len(self.defaulted)} of {len(self.values)} parameters '
+                               f'took their defaults: {names}')
+
+
+def declare_parameters(node: Node, schema: Iterable[ParamSpec]) -> DeclaredParameters:
+    """
+    Declare every parameter of ``schema`` on ``node``; return the values and their sources.
+
+    Each is declared statically typed without a value, so that what the node was given
+    (``--params-file``, ``-p``, a launch file) is known exactly; a parameter left unset then
+    takes its default (the node logs which, once it has started:
+    :meth:`DeclaredParameters.log_defaults`). A parameter without a default that is needed
+    and unset ends the node, naming every such parameter. rclpy enforces types and scalar
+    ranges; array elements are checked here with the same rules as the ROS-free loader, so
+    both executors accept the same files.
 
     Raises
     ------
     larc_common.params.ParameterError
-        For a value the schema refuses.
+        For a value the schema refuses, or for needed parameters left unset.
 
     """
     values: dict[str, ParamValue] = {}
-    for spec in schema:
+    specs = list(schema)
+    unset: list[ParamSpec] = []
+    where = f'parameter of node {node.get_name()}'
+    for spec in specs:
         try:
-            value: Any = node.declare_parameter(spec.name, spec.default,
-                                                descriptor(spec)).value
+            parameter = node.declare_parameter(spec.name, _TYPES[spec.kind], descriptor(spec))
         except (InvalidParameterTypeException, InvalidParameterValueException) as exc:
             hint = (' (ROS 2 rejects an integer for a double: write 1.0, not 1)'
                     if isinstance(exc, InvalidParameterTypeException)
                     and spec.kind in ('double', 'double_array') else '')
             raise ParameterError(f'parameter {spec.name} of node {node.get_name()}: {exc}'
                                  f'{hint}; expected {spec.kind}: {spec.description}') from exc
+        if parameter.type_ == Parameter.Type.NOT_SET:
+            unset.append(spec)
+            continue
+        value: Any = parameter.value
         if isinstance(value, (list, array.array)):
             value = tuple(value)
-        values[spec.name] = spec.check(value, source=f'parameter of node {node.get_name()}')
-    return values
+        values[spec.name] = spec.check(value, source=where)
+    defaults = [spec for spec in unset if spec.default is not None]
+    for spec in defaults:
+        values[spec.name] = spec.default
+    if defaults:
+        node.set_parameters([Parameter(spec.name, value=spec.default) for spec in defaults])
+    missing = [spec.name for spec in unset if spec.default is None and spec.needed(values)]
+    if missing:
+        raise MissingParametersError({f'node {node.get_name()}': missing})
+    return DeclaredParameters(values, tuple(spec.name for spec in defaults))
 
 
 WARN_PERIOD_S = 5.0

@@ -4,9 +4,11 @@ from pathlib import Path
 
 from larc_common.params import (
     load_parameters,
+    MissingParametersError,
     ParameterError,
     ParamSpec,
     read_ros_parameter_file,
+    required,
     resolve_parameters,
 )
 import pytest
@@ -91,3 +93,28 @@ def test_schema_rejects_defaults_ros_cannot_type() -> None:
         ParamSpec('a', (), 'empty')
     with pytest.raises(TypeError, match='tuples'):
         ParamSpec('a', [1.0], 'list')  # type: ignore[arg-type]
+
+
+def test_a_parameter_without_a_default_needs_a_type_and_is_required() -> None:
+    with pytest.raises(TypeError, match='needs a value_type'):
+        ParamSpec('dt', None, 'step [s]')
+    with pytest.raises(TypeError, match='for parameters without a default'):
+        ParamSpec('dt', 0.01, 'step [s]', value_type='double')
+    spec = required('dt', 'double', 'step [s]', 1e-4, 1.0)
+    assert spec.required and spec.kind == 'double' and not SCHEMA[0].required
+    with pytest.raises(ParameterError, match='below the minimum'):
+        spec.check(0.0, source='test.yaml')
+
+
+def test_missing_parameters_are_all_named_and_conditional_ones_only_when_needed() -> None:
+    schema = (*SCHEMA, required('dt', 'double', 'step [s]'),
+              required('radius', 'double', 'radius [m]', when=('name', 'spiral')),
+              required('route', 'string', 'route file', when=('name', 'x')))
+    with pytest.raises(MissingParametersError) as refused:
+        resolve_parameters(schema, {}, source='a.yaml')
+    assert refused.value.missing == {'a.yaml': ['dt', 'route']}
+    assert str(refused.value).startswith(
+        'a.yaml lacks 2 parameters without a default: dt, route; ')
+    values = resolve_parameters(schema, {'dt': 0.01, 'name': 'spiral', 'radius': 2.0},
+                                source='a.yaml')
+    assert values['radius'] == 2.0 and 'route' not in values

@@ -6,10 +6,11 @@ Parameters of the dynamic controller: the schema the node declares and the runne
 (0, 1], bounds around the nominal values, the sampled-data gain limit) and
 :func:`build_controller` assembles the controller that ``controller_type`` selects.
 
-Defaults: the known model and the nominal coefficients are the values derived from the
-seed's Table 2 (``auv_sim_node.hydrodynamics``, rounded to five digits as in
-``config/auv_sim.yaml``); the bounds are a factor of two either way; the gains are those of
-the seed's Sec. 4 and the PID gains follow from :func:`~larc_dynamics_ctrl.tuning.simc_pi`.
+The control period, the known model (inertias, weight, buoyancy, actuator limits) and the
+coefficients' nominal values and bounds have no default: they describe one vehicle, and a file
+that leaves one out is refused. The shipped file holds the seed's (Table 2, bounds a factor
+of two either way). The gains default to the seed's Sec. 4; the PID gains follow from
+:func:`~larc_dynamics_ctrl.tuning.simc_pi`.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from larc_common.frames import Vector3
-from larc_common.params import ParameterError, ParamSpec, ParamValue
+from larc_common.params import ParameterError, ParamSpec, ParamValue, required
 from larc_dynamics_ctrl.controller import DynamicController
 from larc_dynamics_ctrl.identification import RlsSettings
 from larc_dynamics_ctrl.laws import (
@@ -44,23 +45,17 @@ CONTROLLER_TYPES = ('arc', 'rc', 'pid')
 """ARC (eqs. (11)-(14) with RLS), RC (the same law, fixed nominal model) and PID."""
 
 _KNOWN = (
-    ('m11', 4.5135, 'surge inertia incl. added mass [kg]'),
-    ('m55', 0.050744, 'pitch inertia incl. added inertia [kg m^2]'),
-    ('m66', 0.050744, 'yaw inertia incl. added inertia [kg m^2]'),
-    ('weight', 39.24, 'weight W [N]'),
-    ('buoyancy', 39.2, 'buoyancy B [N]'),
-    ('restoring_moment', 0.3924, 'z_G W - z_B B [N m], > 0 when G is below B'),
-    ('tau1_max', 13.166, 'thrust limit [N]'),
-    ('tau2_max', 1.5619, 'pitch moment limit [N m]'),
-    ('tau3_max', 1.5619, 'yaw moment limit [N m]'),
+    ('m11', 'surge inertia incl. added mass [kg]'),
+    ('m55', 'pitch inertia incl. added inertia [kg m^2]'),
+    ('m66', 'yaw inertia incl. added inertia [kg m^2]'),
+    ('weight', 'weight W [N]'),
+    ('buoyancy', 'buoyancy B [N]'),
+    ('restoring_moment', 'z_G W - z_B B [N m], > 0 when G is below B'),
+    ('tau1_max', 'thrust limit [N]'),
+    ('tau2_max', 'pitch moment limit [N m]'),
+    ('tau3_max', 'yaw moment limit [N m]'),
 )
 
-_NOMINAL = dict(zip(PARAMETER_NAMES, (7.1789, 0.22567, 3.1786, 2.6654, 0.57429, 0.075618,
-                                      2.6654, 0.57429, 0.030751), strict=True))
-_MINIMUM = dict(zip(PARAMETER_NAMES, (3.5894, 0.11284, 1.5893, 1.3327, 0.28714, 0.037809,
-                                      1.3327, 0.28714, 0.015376), strict=True))
-_MAXIMUM = dict(zip(PARAMETER_NAMES, (14.358, 0.45134, 6.3572, 5.3308, 1.1486, 0.15124,
-                                      5.3308, 1.1486, 0.061502), strict=True))
 _MEANING = dict(zip(PARAMETER_NAMES, (
     'surge Coriolis coefficient of (v r - w q), m22 = m33',
     'linear surge damping', 'quadratic surge damping',
@@ -72,8 +67,8 @@ _MEANING = dict(zip(PARAMETER_NAMES, (
 def _schema() -> tuple[ParamSpec, ...]:
     specs = [
         ParamSpec('controller_type', 'arc', 'velocity law: arc, rc or pid'),
-        ParamSpec('control_period', 0.01,
-                  'nominal odometry period, for the sampled-data gain check [s]', 1e-4, 1.0),
+        required('control_period', 'double',
+                 'nominal odometry period, for the sampled-data gain check [s]', 1e-4, 1.0),
         ParamSpec('stale_timeout', 0.2,
                   'largest age of odometry and setpoints before a zero wrench [s]', 1e-3, 60.0),
         ParamSpec('diagnostics_period', 1.0,
@@ -82,17 +77,18 @@ def _schema() -> tuple[ParamSpec, ...]:
                   'interval of the parameter-estimate messages, 0.0 = every step [s]',
                   0.0, 3600.0),
     ]
-    specs += [ParamSpec(f'vehicle.{name}', value, doc, -1e6 if name == 'restoring_moment'
-                        else 1e-9, 1e6) for name, value, doc in _KNOWN]
+    specs += [required(f'vehicle.{name}', 'double', doc,
+                       -1e6 if name == 'restoring_moment' else 1e-9, 1e6)
+              for name, doc in _KNOWN]
     for name, unit in zip(PARAMETER_NAMES, PARAMETER_UNITS, strict=True):
         meaning = _MEANING[name]
         specs += [
-            ParamSpec(f'model.{name}.nominal', _NOMINAL[name],
-                      f'{meaning}: nominal value, initial estimate [{unit}]', 0.0, 1e6),
-            ParamSpec(f'model.{name}.min', _MINIMUM[name],
-                      f'{meaning}: lower bound of the estimate [{unit}]', 0.0, 1e6),
-            ParamSpec(f'model.{name}.max', _MAXIMUM[name],
-                      f'{meaning}: upper bound of the estimate [{unit}]', 0.0, 1e6),
+            required(f'model.{name}.nominal', 'double',
+                     f'{meaning}: nominal value, initial estimate [{unit}]', 0.0, 1e6),
+            required(f'model.{name}.min', 'double',
+                     f'{meaning}: lower bound of the estimate [{unit}]', 0.0, 1e6),
+            required(f'model.{name}.max', 'double',
+                     f'{meaning}: upper bound of the estimate [{unit}]', 0.0, 1e6),
         ]
     specs += [
         ParamSpec('robust.k_d', (2.5, 8.0, 7.5),
@@ -187,7 +183,7 @@ class ControllerConfig:
                      'pid.kd', 'pid.tracking_time_constant'):
             vectors[name] = _three(name, v[name])
         try:
-            known = KnownModel(**{name: v[f'vehicle.{name}'] for name, _, _ in _KNOWN})
+            known = KnownModel(**{name: v[f'vehicle.{name}'] for name, _ in _KNOWN})
             parameters = ParameterSet(
                 tuple(v[f'model.{n}.nominal'] for n in PARAMETER_NAMES),
                 tuple(v[f'model.{n}.min'] for n in PARAMETER_NAMES),

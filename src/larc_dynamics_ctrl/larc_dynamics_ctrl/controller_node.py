@@ -41,7 +41,8 @@ class ControllerNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        config = ControllerConfig.from_values(declare_parameters(self, SCHEMA))
+        declared = declare_parameters(self, SCHEMA)
+        config = ControllerConfig.from_values(declared.values)
         self._controller = controller_from_config(config)
         self._types = cv.message_types_from_rclpy()
         self._diagnostics_gate = DiagnosticThrottle(config.diagnostics_period)
@@ -74,6 +75,7 @@ class ControllerNode(Node):
         self.get_logger().info(
             f'{config.controller_type.upper()} velocity control, zero wrench after '
             f'{config.stale_timeout} s without odometry or setpoint')
+        declared.log_defaults(self)
 
     def _on_odometry(self, msg: Odometry) -> None:
         state = convert_or_warn(self, 'odometry', cv.state_from_odometry, msg,

@@ -4,7 +4,13 @@ from dataclasses import asdict
 from pathlib import Path
 
 from auv_sim_node.hydrodynamics import derive_vehicle_parameters, rounded
-from larc_common.params import load_parameters, ParameterError
+from larc_common.params import (
+    load_parameters,
+    MissingParametersError,
+    ParameterError,
+    read_ros_parameter_file,
+    resolve_parameters,
+)
 from larc_dynamics_ctrl.config import (
     build_controller,
     ControllerConfig,
@@ -20,8 +26,10 @@ CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'larc_dynamics_ctrl.ya
 
 
 def _with(tmp_path: Path, text: str) -> Path:
+    """Write the shipped file as the ``/**`` section, with ``text`` in the node's own."""
     path = tmp_path / 'controller.yaml'
-    path.write_text(f'{NODE_NAME}:\n  ros__parameters:\n' + text, encoding='utf-8')
+    shipped = CONFIG.read_text(encoding='utf-8').replace(f'{NODE_NAME}:\n', '/**:\n', 1)
+    path.write_text(f'{shipped}{NODE_NAME}:\n  ros__parameters:\n' + text, encoding='utf-8')
     return path
 
 
@@ -41,10 +49,27 @@ def test_shipped_file_gives_the_seed_settings() -> None:
     assert config.rls.rate_limit == 10.0
 
 
-def test_defaults_equal_the_shipped_file() -> None:
-    from_file = load_parameters(SCHEMA, CONFIG, NODE_NAME)
-    defaults = load_parameters(SCHEMA, None, NODE_NAME)
-    assert from_file == defaults
+def test_the_period_the_vehicle_and_the_model_have_no_default() -> None:
+    required = {spec.name for spec in SCHEMA if spec.required}
+    assert required == {'control_period', *(f'vehicle.{name}' for name in (
+        'm11', 'm55', 'm66', 'weight', 'buoyancy', 'restoring_moment', 'tau1_max', 'tau2_max',
+        'tau3_max')), *(f'model.{name}.{bound}' for name in PARAMETER_NAMES
+                        for bound in ('nominal', 'min', 'max'))}
+    from_file = read_ros_parameter_file(CONFIG, NODE_NAME)
+    assert required <= set(from_file)
+    for spec in SCHEMA:  # what the file sets beyond those is what a missing key would take
+        if not spec.required and spec.name in from_file:
+            assert spec.check(from_file[spec.name], source='') == spec.default, spec.name
+
+
+def test_a_file_without_a_limit_or_a_coefficient_names_every_missing_key() -> None:
+    given = read_ros_parameter_file(CONFIG, NODE_NAME)
+    for name in ('vehicle.tau2_max', 'model.d_q.nominal', 'control_period'):
+        del given[name]
+    with pytest.raises(MissingParametersError) as refused:
+        resolve_parameters(SCHEMA, given, source='ctrl.yaml')
+    assert refused.value.missing == {
+        'ctrl.yaml': ['control_period', 'model.d_q.nominal', 'vehicle.tau2_max']}
 
 
 def test_known_model_and_nominal_coefficients_are_the_hull_derivation() -> None:

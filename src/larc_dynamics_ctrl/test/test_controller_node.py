@@ -1,9 +1,12 @@
 """The rclpy node around the core, with its publishers intercepted (ROS 2 only)."""
 
+from pathlib import Path
+
 from larc_common import conversions as cv
 from larc_common.state import VehicleState
 import pytest
 
+CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'larc_dynamics_ctrl.yaml'
 REASON = 'the node needs rclpy and the ROS 2 Jazzy message packages; run on a Jazzy machine'
 
 
@@ -12,7 +15,7 @@ def test_node_steps_once_all_inputs_of_a_stamp_are_in_and_publishes_everything()
     pytest.importorskip('diagnostic_msgs.msg', reason=REASON)
     from larc_dynamics_ctrl.controller_node import ControllerNode
 
-    rclpy.init()
+    rclpy.init(args=['--ros-args', '--params-file', str(CONFIG)])
     node = None
     try:
         node = ControllerNode()

@@ -183,3 +183,27 @@ def test_unknown_controller_type_exits_1_with_one_line(tmp_path: Path) -> None:
     assert line.startswith(f'{NODE_NAME}: controller_type ')
     assert "'mpc'" in line
     assert 'Traceback' not in result.stdout + result.stderr
+
+
+def test_a_file_without_the_period_a_limit_and_a_coefficient_names_all_three(
+        tmp_path: Path) -> None:
+    unsafe = graph.shipped_without(tmp_path, 'larc_dynamics_ctrl.yaml', 'control_period',
+                                   'vehicle.tau1_max', 'model.d_q.nominal')
+    result = graph.run_to_exit('larc_controller', unsafe, tmp_path=tmp_path, domain=213)
+    assert result.returncode == 1, result.stderr
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f'{NODE_NAME}: node {NODE_NAME} lacks 3 parameters without a '
+                           'default: control_period, model.d_q.nominal, vehicle.tau1_max; ')
+    assert 'Traceback' not in result.stdout + result.stderr
+
+
+def test_the_node_logs_which_parameters_took_their_defaults(tmp_path: Path) -> None:
+    lean = graph.shipped_without(tmp_path, 'larc_dynamics_ctrl.yaml', 'stale_timeout',
+                                 'estimates_period')
+    with graph.RosGraph(tmp_path, domain=214) as ros:
+        node = ros.start('larc_controller', lean)
+        said = f'2 of {len(SCHEMA)} parameters took their defaults: stale_timeout, ' \
+               'estimates_period'
+        ros.spin_until(lambda: said in node.output, 'the defaults line', graph.REPLY_TIMEOUT_S)
+        # The defaults are what the node runs with, and what it reports to the graph.
+        assert 'zero wrench after 0.2 s without odometry' in node.output

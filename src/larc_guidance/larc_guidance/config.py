@@ -3,7 +3,8 @@ Parameters of the trajectory publisher and of FFC-LOS guidance.
 
 Both nodes share the ``trajectory.*`` parameters (in the ``/**`` section of
 ``config/larc_guidance.yaml``), so they fly the same route and agree on its identity. The
-gains and why they have their values: doc/guidance.md, section 1.
+gains and why they have their values: doc/guidance.md, section 1. The route's kind and
+geometry have no default: a file without them does not fly the seed's 9.7 m cage.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, fields
 from typing import Any
 
-from larc_common.params import ParameterError, ParamSpec, ParamValue
+from larc_common.params import ParameterError, ParamSpec, ParamValue, required
 from larc_guidance.ffc_los import GuidanceGains
 from larc_guidance.trajectory import NetCageSpiral, Trajectory, TrajectoryError, WaypointRoute
 
@@ -31,12 +32,14 @@ _SPIRAL_DOC = {
 }
 
 TRAJECTORY_SCHEMA: tuple[ParamSpec, ...] = (
-    ParamSpec('trajectory.kind', 'net_cage_spiral',
-              'net_cage_spiral (seed eqs. (21)-(22)) or waypoints (a CSV route)'),
-    *(ParamSpec(f'trajectory.{name}', float(value), *_SPIRAL_DOC[name])
-      for name, value in asdict(NetCageSpiral()).items()),
-    ParamSpec('trajectory.waypoints_file', '',
-              'CSV route t,x,y,z [s, m NED] when kind is waypoints'),
+    required('trajectory.kind', 'string',
+             'net_cage_spiral (seed eqs. (21)-(22)) or waypoints (a CSV route)'),
+    *(required(f'trajectory.{f.name}', 'double', *_SPIRAL_DOC[f.name],
+               when=('trajectory.kind', 'net_cage_spiral'))
+      for f in fields(NetCageSpiral)),
+    required('trajectory.waypoints_file', 'string',
+             'CSV route t,x,y,z [s, m NED] when kind is waypoints',
+             when=('trajectory.kind', 'waypoints')),
     ParamSpec('trajectory.smoothing', 0.0,
               'spline smoothing of the waypoints, 0 = interpolate [s^3]', 0.0, 1e9),
 )

@@ -39,7 +39,8 @@ class GuidanceNode(Node):
 
     def __init__(self) -> None:
         super().__init__(GUIDANCE_NODE)
-        values = declare_parameters(self, GUIDANCE_SCHEMA)
+        declared = declare_parameters(self, GUIDANCE_SCHEMA)
+        values = declared.values
         trajectory = build_trajectory(values)
         profile_path = values['profile']
         assert isinstance(profile_path, str)
@@ -67,6 +68,7 @@ class GuidanceNode(Node):
                                  qos_profile(topics.ODOMETRY.qos))
         feedforward = 'feedforward ' + profile_path if profile else 'no feedforward'
         self.get_logger().info(f'route {trajectory.trajectory_id}, {feedforward}')
+        declared.log_defaults(self)
 
     def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         reference = convert_or_warn(self, 'reference', sample_from_reference_msg, msg,

@@ -29,7 +29,8 @@ class TrajectoryPublisherNode(Node):
 
     def __init__(self) -> None:
         super().__init__(PUBLISHER_NODE)
-        values = declare_parameters(self, PUBLISHER_SCHEMA)
+        declared = declare_parameters(self, PUBLISHER_SCHEMA)
+        values = declared.values
         self._trajectory = build_trajectory(values)
         self._types = cv.message_types_from_rclpy()
         start = values['trial_start']
@@ -70,6 +71,7 @@ class TrajectoryPublisherNode(Node):
         self.get_logger().info(
             f'route {self._trajectory.trajectory_id}: {self._trajectory.duration:.1f} s at '
             f'{rate:.1f} Hz, on {clock}')
+        declared.log_defaults(self)
 
     def _on_clock(self, msg: ClockMsg) -> None:
         ns = cv.nanoseconds(msg.clock)

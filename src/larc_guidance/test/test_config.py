@@ -2,7 +2,13 @@
 
 from pathlib import Path
 
-from larc_common.params import load_parameters, ParameterError, resolve_parameters
+from larc_common.params import (
+    load_parameters,
+    MissingParametersError,
+    ParameterError,
+    read_ros_parameter_file,
+    resolve_parameters,
+)
 from larc_guidance.config import (
     build_gains,
     build_trajectory,
@@ -16,6 +22,9 @@ from larc_guidance.trajectory import NetCageSpiral, WaypointRoute
 import pytest
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'larc_guidance.yaml'
+SEED_ROUTE = {name: value
+              for name, value in read_ros_parameter_file(CONFIG, PUBLISHER_NODE).items()
+              if name.startswith('trajectory.')}
 
 
 def test_both_nodes_read_the_seed_route_from_the_shared_section() -> None:
@@ -47,17 +56,39 @@ def test_waypoint_route_from_parameters(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize('overrides, message', [
     ({'trajectory.kind': 'square'}, 'unknown; use one of'),
-    ({'trajectory.kind': 'waypoints'}, 'waypoints_file is empty'),
+    ({'trajectory.kind': 'waypoints', 'trajectory.waypoints_file': ''},
+     'waypoints_file is empty'),
     ({'trajectory.kind': 'waypoints', 'trajectory.waypoints_file': '/nonexistent.csv'},
      'cannot read route file'),
     ({'trajectory.helix_turn_rate': 0.0}, 'must be non-zero'),
 ])
 def test_bad_trajectory_parameters_are_refused(overrides, message: str) -> None:
     with pytest.raises(ParameterError, match=message):
-        build_trajectory(resolve_parameters(PUBLISHER_SCHEMA, overrides, source='test'))
+        build_trajectory(resolve_parameters(PUBLISHER_SCHEMA, {**SEED_ROUTE, **overrides},
+                                            source='test'))
+
+
+@pytest.mark.parametrize(('left_out', 'kind', 'missing'), [
+    (['trajectory.cage_radius'], 'net_cage_spiral', ['trajectory.cage_radius']),
+    (['trajectory.depth_span', 'trajectory.helix_duration'], 'net_cage_spiral',
+     ['trajectory.depth_span', 'trajectory.helix_duration']),
+    (['trajectory.kind'], None, ['trajectory.kind']),
+    # A waypoint route needs its file, and none of the spiral's geometry.
+    (['trajectory.waypoints_file', 'trajectory.cage_radius'], 'waypoints',
+     ['trajectory.waypoints_file']),
+])
+def test_the_route_has_no_default_geometry(left_out: list[str], kind: str | None,
+                                           missing: list[str]) -> None:
+    given = {name: value for name, value in SEED_ROUTE.items() if name not in left_out}
+    if kind is not None:
+        given['trajectory.kind'] = kind
+    with pytest.raises(MissingParametersError) as refused:
+        resolve_parameters(PUBLISHER_SCHEMA, given, source='cage.yaml')
+    assert refused.value.missing == {'cage.yaml': missing}
 
 
 def test_bad_gains_are_refused() -> None:
-    values = resolve_parameters(GUIDANCE_SCHEMA, {'gains.u_min': 3.0}, source='test')
+    values = resolve_parameters(GUIDANCE_SCHEMA, {**SEED_ROUTE, 'gains.u_min': 3.0},
+                                source='test')
     with pytest.raises(ParameterError, match='u_min'):
         build_gains(values)

@@ -166,3 +166,16 @@ def test_missing_profile_exits_1_with_one_line(tmp_path: Path) -> None:
     (line,) = result.stderr.splitlines()
     assert line.startswith(f'{GUIDANCE_NODE}: cannot read profile {missing}')
     assert 'Traceback' not in result.stdout + result.stderr
+
+
+@pytest.mark.parametrize(('name', 'domain'), [('trajectory_publisher', 223),
+                                              ('ffc_los_guidance', 224)])
+def test_a_route_without_its_cage_radius_is_refused_by_both_nodes(
+        tmp_path: Path, name: str, domain: int) -> None:
+    unsafe = graph.shipped_without(tmp_path, 'larc_guidance.yaml', 'trajectory.cage_radius')
+    result = graph.run_to_exit(name, unsafe, tmp_path=tmp_path, domain=domain)
+    assert result.returncode == 1, result.stderr
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f'{name}: node {name} lacks parameter without a default: '
+                           'trajectory.cage_radius; ')
+    assert 'Traceback' not in result.stdout + result.stderr

@@ -74,7 +74,8 @@ class RecorderNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME)
-        config = RecorderConfig.from_values(declare_parameters(self, SCHEMA))
+        declared = declare_parameters(self, SCHEMA)
+        config = RecorderConfig.from_values(declared.values)
         classes: dict[str, Any] = {}
         plan = plan_recording(TRIAL_TOPICS, partial(_import_message, classes))
         self.recording = Recording(config.output, plan.recorded, storage=config.storage,
@@ -108,6 +109,7 @@ class RecorderNode(Node):
         skipped = plan.skipped_report(config.namespace)
         if skipped is not None:
             logger.warning(skipped)
+        declared.log_defaults(self)
 
     def _subscribe(self, spec: TopicSpec) -> None:
         name = absolute_name(spec, self._namespace)
