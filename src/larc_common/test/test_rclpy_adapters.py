@@ -5,10 +5,9 @@ import pytest
 
 rclpy = pytest.importorskip('rclpy', reason='needs rclpy from the ROS 2 Jazzy wheels: run '
                             'scripts/setup.sh')
-
-from larc_common.rclpy_adapters import declare_parameters  # noqa: E402 (after the skip)
-from rclpy.node import Node  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
+adapters = pytest.importorskip('larc_common.rclpy_adapters')
+Node = pytest.importorskip('rclpy.node').Node
+Parameter = pytest.importorskip('rclpy.parameter').Parameter
 
 SCHEMA = (
     ParamSpec('gain', 1.0, 'a gain [-]', 0.0, 10.0),
@@ -27,7 +26,7 @@ def context():
     rclpy.shutdown(context=context)
 
 
-def _node(context, **overrides) -> Node:
+def _node(context, **overrides):
     return Node('schema_test', context=context,
                 parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
 
@@ -35,7 +34,7 @@ def _node(context, **overrides) -> Node:
 def test_a_value_given_equal_to_its_default_counts_as_given(context) -> None:
     node = _node(context, gain=1.0, dt=0.01, radius=9.7)
     try:
-        declared = declare_parameters(node, SCHEMA)
+        declared = adapters.declare_parameters(node, SCHEMA)
         assert declared.values == {'gain': 1.0, 'count': 3, 'dt': 0.01, 'radius': 9.7,
                                    'kind': 'spiral'}
         assert declared.defaulted == ('count', 'kind')
@@ -50,7 +49,7 @@ def test_every_needed_parameter_left_unset_is_named(context) -> None:
     node = _node(context, gain=2.0)
     try:
         with pytest.raises(MissingParametersError) as refused:
-            declare_parameters(node, SCHEMA)
+            adapters.declare_parameters(node, SCHEMA)
         assert refused.value.missing == {'node schema_test': ['dt', 'radius']}
     finally:
         node.destroy_node()
@@ -59,7 +58,7 @@ def test_every_needed_parameter_left_unset_is_named(context) -> None:
 def test_a_parameter_needed_for_another_kind_only_may_stay_unset(context) -> None:
     node = _node(context, dt=0.01, kind='waypoints')
     try:
-        declared = declare_parameters(node, SCHEMA)
+        declared = adapters.declare_parameters(node, SCHEMA)
         assert 'radius' not in declared.values
         assert declared.defaulted == ('gain', 'count')
     finally:
