@@ -148,7 +148,11 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
 
     SIGINT and SIGTERM end it with status 0: rclpy's handlers shut the context down, and a
     wait set the executor was building at that instant fails with ``RCLError``, which is
-    the same shutdown seen a moment early. A :class:`~larc_common.errors.UserError` (a bad
+    the same shutdown seen a moment early. An error rclpy raises while taking a message
+    (ros2/rclpy#848: "Unable to convert call argument '0'", seen under load) ends the node:
+    raised between the callback group's ``beginning_execution`` and ``ending_execution``, it
+    leaves the group held, and a node that spun on would never run a callback again. A
+    :class:`~larc_common.errors.UserError` (a bad
     parameter, a broken input file) ends the process with a one-line message and exit
     status 1 instead of a traceback.
     """

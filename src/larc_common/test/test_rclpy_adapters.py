@@ -63,3 +63,54 @@ def test_a_parameter_needed_for_another_kind_only_may_stay_unset(context) -> Non
         assert declared.defaulted == ('gain', 'count')
     finally:
         node.destroy_node()
+
+
+def _chatter(received: list, callback=None):
+    """Return a node that publishes a string every 10 ms and subscribes to it."""
+    string = pytest.importorskip('std_msgs.msg').String
+
+    def make():
+        node = Node('take_test')
+        publisher = node.create_publisher(string, 'chatter', 10)
+        node.create_subscription(string, 'chatter', callback or received.append, 10)
+        node.create_timer(0.01, lambda: publisher.publish(string(data='x')))
+        return node
+    return make
+
+
+@pytest.mark.slow
+def test_a_message_rclpy_fails_to_take_ends_the_node(monkeypatch) -> None:
+    # Spinning on would leave the subscription's callback group held by the failed take:
+    # the node would neither receive nor run its timer again, a silent zombie.
+    graph = pytest.importorskip('ros_graph_helpers')
+    executors = pytest.importorskip('rclpy.executors')
+    original = executors.Executor._take_subscription
+    failures = [RuntimeError("Unable to convert call argument '0' to Python object")]
+
+    def _take_subscription(self, sub):  # where rclpy raises it (ros2/rclpy#848)
+        if failures:
+            raise failures.pop()
+        return original(self, sub)
+
+    monkeypatch.setattr(executors.Executor, '_take_subscription', _take_subscription)
+    received: list = []
+    with graph.claimed_domain(225) as domain:
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        with pytest.raises(RuntimeError, match='Unable to convert'):
+            adapters.run_node('take_test', _chatter(received))
+    assert not failures and received == []
+
+
+@pytest.mark.slow
+def test_an_error_of_a_callback_ends_the_node(monkeypatch) -> None:
+    graph = pytest.importorskip('ros_graph_helpers')
+
+    def callback(msg) -> None:
+        raise RuntimeError("Unable to convert call argument '0' to Python object")
+
+    with graph.claimed_domain(226) as domain:
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        with pytest.raises(RuntimeError, match='Unable to convert'):
+            adapters.run_node('take_test', _chatter([], callback))
