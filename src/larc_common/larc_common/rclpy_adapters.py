@@ -11,6 +11,7 @@ import array
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 import math
+import os
 import sys
 from typing import Any
 
@@ -25,7 +26,7 @@ from larc_common.topics import QosSpec
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -141,20 +142,56 @@ def qos_profile(spec: QosSpec) -> QoSProfile:
         else DurabilityPolicy.VOLATILE)
 
 
+EXECUTOR_VARIABLE = 'LARC_RCLPY_EXECUTOR'
+"""Environment variable choosing the nodes' executor: ``events`` (default) or ``single``."""
+
+
+def make_executor(node: Node) -> Executor:
+    """
+    Return the executor a node spins in: rclpy's EventsExecutor unless told otherwise.
+
+    The EventsExecutor (``rclpy.experimental``, C++) halves the nodes' CPU per message
+    against the SingleThreadedExecutor, which rebuilds its wait set in Python at every
+    callback: a lockstep step went from 7.3 to 4.3 ms (doc/graph.md in larc_bringup).
+    ``LARC_RCLPY_EXECUTOR=single`` chooses the SingleThreadedExecutor; an rclpy without the
+    EventsExecutor gets it too, and the node says so.
+
+    Raises
+    ------
+    larc_common.errors.UserError
+        For another value of ``LARC_RCLPY_EXECUTOR``.
+
+    """
+    choice = os.environ.get(EXECUTOR_VARIABLE, 'events')
+    if choice == 'single':
+        return SingleThreadedExecutor(context=node.context)
+    if choice != 'events':
+        raise UserError(f'{EXECUTOR_VARIABLE}={choice!r} is unknown; set it to events (the '
+                        'default) or single')
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        node.get_logger().info('this rclpy has no rclpy.experimental.EventsExecutor: '
+                               'spinning in the SingleThreadedExecutor')
+        return SingleThreadedExecutor(context=node.context)
+    return EventsExecutor(context=node.context)
+
+
 def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None = None,
              until: Callable[[Any], bool] | None = None) -> None:
     """
     Run a node the Jazzy way until shutdown (or until ``until(node)`` holds).
 
-    SIGINT and SIGTERM end it with status 0: rclpy's handlers shut the context down, and a
-    wait set the executor was building at that instant fails with ``RCLError``, which is
-    the same shutdown seen a moment early. An error rclpy raises while taking a message
-    (ros2/rclpy#848: "Unable to convert call argument '0'", seen under load) ends the node:
-    raised between the callback group's ``beginning_execution`` and ``ending_execution``, it
-    leaves the group held, and a node that spun on would never run a callback again. A
-    :class:`~larc_common.errors.UserError` (a bad
-    parameter, a broken input file) ends the process with a one-line message and exit
-    status 1 instead of a traceback.
+    It spins in the executor of :func:`make_executor`. SIGINT and SIGTERM end it with
+    status 0: rclpy's handlers shut the context down, and a wait set the executor was
+    building at that instant fails with ``RCLError``, which is the same shutdown seen a
+    moment early. An error rclpy raises while taking a message (ros2/rclpy#848: "Unable to
+    convert call argument '0'", seen under load) ends the node: in the
+    SingleThreadedExecutor it is raised between the callback group's
+    ``beginning_execution`` and ``ending_execution``, which leaves the group held, and a
+    node that spun on would never run a callback again. A
+    :class:`~larc_common.errors.UserError` (a bad parameter, a broken input file) ends the
+    process with a one-line message and exit status 1 instead of a traceback.
     """
     rclpy.init(args=args)
     node = None
@@ -163,7 +200,7 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
         node = make_node()
         # One executor for the whole run: rclpy.spin_once would add and remove the node
         # on the global executor at every call.
-        executor = SingleThreadedExecutor()
+        executor = make_executor(node)
         executor.add_node(node)
         try:
             while rclpy.ok() and (until is None or not until(node)):

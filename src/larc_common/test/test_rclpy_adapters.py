@@ -1,5 +1,6 @@
 """Declaring a schema on an rclpy node: what was given, what took its default, what is missing."""
 
+from larc_common.errors import UserError
 from larc_common.params import MissingParametersError, ParamSpec, required
 import pytest
 
@@ -93,6 +94,7 @@ def test_a_message_rclpy_fails_to_take_ends_the_node(monkeypatch) -> None:
         return original(self, sub)
 
     monkeypatch.setattr(executors.Executor, '_take_subscription', _take_subscription)
+    monkeypatch.setenv(adapters.EXECUTOR_VARIABLE, 'single')  # the executor written in Python
     received: list = []
     with graph.claimed_domain(225) as domain:
         monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
@@ -114,3 +116,31 @@ def test_an_error_of_a_callback_ends_the_node(monkeypatch) -> None:
         monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
         with pytest.raises(RuntimeError, match='Unable to convert'):
             adapters.run_node('take_test', _chatter([], callback))
+
+
+@pytest.mark.parametrize(('choice', 'kind'), [(None, 'EventsExecutor'),
+                                              ('single', 'SingleThreadedExecutor')])
+def test_nodes_spin_in_the_events_executor_unless_told_otherwise(
+        context, monkeypatch, choice: str | None, kind: str) -> None:
+    if choice is None:
+        monkeypatch.delenv(adapters.EXECUTOR_VARIABLE, raising=False)
+    else:
+        monkeypatch.setenv(adapters.EXECUTOR_VARIABLE, choice)
+    node = _node(context)
+    try:
+        executor = adapters.make_executor(node)
+        assert type(executor).__name__ == kind
+        executor.shutdown()
+    finally:
+        node.destroy_node()
+
+
+def test_an_unknown_executor_is_refused_naming_the_choices(context, monkeypatch) -> None:
+    monkeypatch.setenv(adapters.EXECUTOR_VARIABLE, 'multi')
+    node = _node(context)
+    try:
+        with pytest.raises(UserError, match="LARC_RCLPY_EXECUTOR='multi' is unknown; set it "
+                                            'to events'):
+            adapters.make_executor(node)
+    finally:
+        node.destroy_node()
