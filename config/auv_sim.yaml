@@ -23,6 +23,9 @@ auv_sim_node:
     lockstep: false
     lockstep_timeout: 10.0        # [s] wall clock, lockstep only: a silent stack is an error
     publish_clock: true           # false: a stand-in vehicle driver (no /clock, ROS stamps)
+    # ROS graph only: at shutdown the node logs the odometry-to-wrench latency (p50, p99) and
+    # the steps that used a command computed for older odometry; run_sil.sh sets this file.
+    timing_report: ''
 
     # Coefficients of seed eq. (3), derived from Table 2 by
     # `python3 -m auv_sim_node.hydrodynamics` (see src/auv_sim_node/doc/vehicle_parameters.md).

@@ -8,6 +8,7 @@ Each test runs in a DDS domain of its own so that nothing else on the machine jo
 import json
 import os
 from pathlib import Path
+import shutil
 import subprocess
 import sys
 import time
@@ -60,6 +61,14 @@ def test_graph_trial_flies_the_embedded_runners_loop(short_configs, tmp_path):
 
     trial = read_trial(bag)
     assert trial.t[0] == 0.0 and trial.t[-1] == pytest.approx(60.0)
+    # Lockstep: every step waits for the command of its own odometry, none is late; the
+    # latency is the stack's round trip, reported in the trial's line and in the logs.
+    timing = json.loads((bag / 'logs' / 'auv_sim_node.timing.json').read_text())
+    assert timing['steps'] >= 6000 and timing['late_steps'] == 0
+    assert timing['answered'] >= timing['steps']
+    assert 0.0 < timing['latency_p50'] <= timing['latency_p99'] <= timing['latency_max']
+    assert 'odometry-to-wrench latency p50 ' in result.stdout
+    assert f"late steps 0 of {timing['steps']} (0.00 %)" in result.stdout
     # Through the same script, so both executors run in the same Python and numpy (the
     # compatibility pass runs this test under other versions than run_sil.sh's .venv).
     result = _run_sil('--backend', 'embedded', '--config-dir', str(short_configs['dir']),
@@ -79,6 +88,31 @@ def test_graph_trial_flies_the_embedded_runners_loop(short_configs, tmp_path):
           config=short_configs['guidance'], gain=DEFAULT_GAIN, q_filter=QFilter('unity'), dt=0.01,
           force=False)
     assert (tmp_path / 'k1.profile.csv').stat().st_size > 0
+
+
+def test_a_real_time_trial_reports_its_latency_and_late_steps(short_configs, tmp_path):
+    """On the wall clock, as a vehicle runs, steps that used an older command are counted."""
+    config = tmp_path / 'config'
+    shutil.copytree(short_configs['dir'], config)
+    guidance = (config / 'larc_guidance.yaml').read_text()
+    assert 'helix_duration: 40.0' in guidance
+    (config / 'larc_guidance.yaml').write_text(guidance.replace('helix_duration: 40.0',
+                                                                'helix_duration: 2.0'))
+    bag = tmp_path / 'rt'
+    result = _run_sil('--backend', 'ros', '--real-time-factor', '1', '--config-dir',
+                      str(config), '--out', str(bag), domain=62)
+    assert result.returncode == 0, result.stderr[-3000:]
+    timing = json.loads((bag / 'logs' / 'auv_sim_node.timing.json').read_text())
+    # The wall clock does not wait: 22 s of route is about 2200 steps whatever the stack did
+    # (the simulator stops first, within a few steps of the route's end).
+    assert 2150 <= timing['steps'] <= 2400
+    assert 0 <= timing['late_steps'] <= timing['steps']
+    assert timing['answered'] <= timing['steps'] + 1
+    assert 0.0 < timing['latency_p50'] <= timing['latency_p99'] <= timing['latency_max']
+    late = timing['late_steps']
+    assert f"late steps {late} of {timing['steps']}" in result.stdout
+    log = (bag / 'logs' / 'auv_sim_node.log').read_text()
+    assert f"{timing['steps']} steps: odometry-to-wrench latency p50" in log
 
 
 def test_graph_refuses_an_existing_out_and_leaves_it_alone(short_configs, tmp_path):

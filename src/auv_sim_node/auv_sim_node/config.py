@@ -74,6 +74,9 @@ def _schema() -> tuple[ParamSpec, ...]:
         ParamSpec('lockstep_timeout', 10.0,
                   'ROS node only, lockstep: wall-clock wait for a command before the node '
                   'ends with an error [s]', 0.01, 3600.0),
+        ParamSpec('timing_report', '',
+                  'ROS node only: JSON file the odometry-to-wrench latency and the late steps '
+                  'are written to at shutdown; empty: only the log line'),
         ParamSpec('publish_clock', True,
                   'ROS node only: publish /clock and stamp with simulation time; false makes '
                   'it a stand-in vehicle driver: no /clock, stamps on the ROS clock'),
@@ -126,6 +129,7 @@ class SimConfig:
     lockstep: bool
     lockstep_timeout: float
     publish_clock: bool
+    timing_report: str
     vehicle: VehicleParameters
     disturbance: CompositeDisturbance
     noise: NoiseLevels | None
@@ -182,7 +186,7 @@ class SimConfig:
                    start_after_command_publishers=v['start_after_command_publishers'],
                    start_timeout=v['start_timeout'],
                    lockstep=v['lockstep'], lockstep_timeout=v['lockstep_timeout'],
-                   publish_clock=v['publish_clock'],
+                   publish_clock=v['publish_clock'], timing_report=v['timing_report'],
                    vehicle=vehicle,
                    disturbance=CompositeDisturbance(components,
                                                     onset=v['disturbance.onset'],

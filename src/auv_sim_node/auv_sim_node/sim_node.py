@@ -13,10 +13,12 @@ is off. How a trial runs it: larc_bringup's doc/graph.md.
 
 from __future__ import annotations
 
+from pathlib import Path
 import time
 
 from auv_sim_node.command_hold import CommandHold
 from auv_sim_node.config import build_noise, build_plant, NODE_NAME, SCHEMA, SimConfig
+from auv_sim_node.loop_timing import LoopTiming
 from auv_sim_node.stepping import Lockstep
 from geometry_msgs.msg import WrenchStamped
 from larc_common import conversions as cv
@@ -46,6 +48,8 @@ class AuvSimNode(Node):
         self._plant = build_plant(self._config)
         self._noise = build_noise(self._config)
         self._hold = CommandHold()
+        self._timing = LoopTiming()
+        self._state_ns = 0  # stamp of the state last published
         self._types = cv.message_types_from_rclpy()
         config = self._config
 
@@ -109,12 +113,14 @@ class AuvSimNode(Node):
             self.get_logger().warning(f'{exc}; holding the last valid command',
                                       throttle_duration_sec=WARN_PERIOD_S)
             return
-        if not self._hold.offer(command):
+        stamp_ns = cv.nanoseconds(msg.header.stamp)
+        if self._hold.offer(command):
+            self._timing.command(stamp_ns, time.monotonic())
+        else:
             self.get_logger().warning(
                 f'refused a non-finite wrench command {command} ({self._hold.refused} so '
                 'far); holding the last valid command', throttle_duration_sec=WARN_PERIOD_S)
-        if self._lockstep is not None and self._lockstep.on_command(
-                cv.nanoseconds(msg.header.stamp)):
+        if self._lockstep is not None and self._lockstep.on_command(stamp_ns):
             self._step()
 
     def _on_gate_poll(self) -> None:
@@ -144,6 +150,7 @@ class AuvSimNode(Node):
             self._step()
 
     def _step(self) -> None:
+        self._timing.stepped(self._state_ns)
         command = self._hold.command
         self._plant.step(command.tau1, command.tau2, command.tau3)
         self._publish()
@@ -163,15 +170,28 @@ class AuvSimNode(Node):
             odometry = cv.odometry_msg(types, measured,
                                        pose_variance=self._noise.levels.pose_variance(),
                                        twist_variance=self._noise.levels.twist_variance())
+        # Before the publication: the command may come back before publish() returns.
+        self._state_ns = cv.nanoseconds(odometry.header.stamp)
+        now = time.monotonic()
+        self._timing.published(self._state_ns, now)
         if self._lockstep is not None:
-            # Before the publication: the command may come back before publish() returns.
-            self._lockstep.published(cv.nanoseconds(odometry.header.stamp), time.monotonic())
+            self._lockstep.published(self._state_ns, now)
         self._odom_pub.publish(odometry)
         self._disturbance_pub.publish(
             cv.disturbance_msg(types, stamp, plant.disturbance_at(truth.t)))
         if self._tf_pub is not None:
             self._tf_pub.publish(types.TFMessage(
                 transforms=[cv.body_transform(types, measured)]))
+
+
+    def destroy_node(self) -> None:
+        """Report how the loop kept time (log line, and ``timing_report``), then destroy."""
+        summary = self._timing.summary()
+        if summary.steps:
+            self.get_logger().info(f'{summary.steps} steps: {summary.line()}')
+        if self._config.timing_report:
+            summary.write(Path(self._config.timing_report))
+        super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> None:

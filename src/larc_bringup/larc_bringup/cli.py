@@ -245,8 +245,9 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | N
     result = run_graph(settings, say=say)
     reached = check_trial_complete(result.bag, config / 'larc_guidance.yaml')
     cpu = ', '.join(f'{name} {seconds:.1f}' for name, seconds in result.cpu_s.items())
+    timing = '' if result.timing is None else f'; {result.timing.line()}'
     return (f'{label}: the node graph flew {reached:.1f} s in {result.wall_s:.1f} s wall '
-            f'({reached / result.wall_s:.1f}x real time; CPU s: {cpu}); logs in '
+            f'({reached / result.wall_s:.1f}x real time; CPU s: {cpu}{timing}); logs in '
             f'{result.logs}')
 
 

@@ -4,19 +4,19 @@ Fly one trial through the ROS 2 node graph: every node its own OS process.
 What ``run_sil.sh --backend ros`` does, for machines without ``ros2 launch`` (the Jazzy
 wheels from the Python package registry have no launch or ros2cli): start the processes of
 :func:`larc_bringup.stack.plan_stack`, each with its log in ``OUT/logs/<node>.log``; end
-the trial when the trajectory publisher reports the route complete; stop the nodes with
-SIGINT (then SIGTERM, then SIGKILL) and the recorder last; name every process that failed;
-and check that the bag reaches the route's end. A recorder killed by a signal leaves a cut
-MCAP file in its staging directory: the complete chunks are recovered into the trial's bag
-path (:mod:`larc_recording.recover`), and the failed trial says what they hold. No ROS
-import: it only manages processes.
+the trial when the trajectory publisher reports the route complete; stop the simulator
+first, then the nodes with SIGINT (then SIGTERM, then SIGKILL) and the recorder last; name
+every process that failed; and check that the bag reaches the route's end. A recorder
+killed by a signal leaves a cut MCAP file in its staging directory: the complete chunks are
+recovered into the trial's bag path (:mod:`larc_recording.recover`), and the failed trial
+says what they hold. No ROS import: it only manages processes.
 How the graph starts, steps and stops, and what a step costs: doc/graph.md.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import importlib.util
 import os
 from pathlib import Path
@@ -29,6 +29,7 @@ import time
 from typing import IO
 import uuid
 
+from auv_sim_node.loop_timing import LoopTimingSummary
 from larc_bringup.stack import (
     CONFIG_FILES,
     NodeProcess,
@@ -45,6 +46,8 @@ _POLL_S = 0.05
 _STOP_WAITS_S = (5.0, 3.0)  # after SIGINT, after SIGTERM; then SIGKILL
 _RECORDER_STOP_WAITS_S = (30.0, 5.0)  # closing a long trial's bag takes a while
 _DRAIN_S = 0.3  # lets the recorder take the last messages in flight before it stops
+TIMING_REPORT = 'auv_sim_node.timing.json'
+"""The simulator's report of the loop's latency and late steps, beside the trial's logs."""
 
 
 class GraphError(UserError, RuntimeError):
@@ -65,6 +68,9 @@ class GraphResult:
     cpu_s
         CPU time (user + system) of each process up to the route's end, by node name [s];
         where the time of a lockstep trial goes. Empty where ``/proc`` is not there.
+    timing
+        The loop's latency and late steps as the simulator saw them; None without the
+        simulator (a vehicle trial).
 
     """
 
@@ -72,6 +78,7 @@ class GraphResult:
     logs: Path
     wall_s: float
     cpu_s: dict[str, float]
+    timing: LoopTimingSummary | None = None
 
 
 def cpu_seconds(pid: int) -> float | None:
@@ -212,6 +219,10 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
         if not (settings.config_dir / name).is_file():
             raise GraphError(f'{settings.config_dir / name} is not a file: --config-dir '
                              'needs ' + ', '.join(CONFIG_FILES))
+    staging = out.parent / f'.{out.name}.run-{uuid.uuid4().hex[:8]}'
+    logs = staging / 'logs'
+    if not settings.vehicle:
+        settings = replace(settings, timing_report=logs / TIMING_REPORT)
     plan = []
     for process in plan_stack(settings):
         absent = [m for m in process.requires if importlib.util.find_spec(m) is None]
@@ -223,8 +234,6 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
         plan.append((process, find_executable(process)))
 
     out.parent.mkdir(parents=True, exist_ok=True)
-    staging = out.parent / f'.{out.name}.run-{uuid.uuid4().hex[:8]}'
-    logs = staging / 'logs'
     logs.mkdir(parents=True)
     env = {**os.environ, 'PYTHONUNBUFFERED': '1', 'RCUTILS_COLORIZED_OUTPUT': '0'}
     shown = out / 'logs'  # where the logs are once the trial is over
@@ -271,7 +280,14 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        nodes = [item for item in running if item.process.role != 'recorder']
+        # The simulator first: on the wall clock it would otherwise fly the plant on the
+        # last command, open loop, while the controller stops.
+        simulators = [item for item in running if item.process.role == 'simulator']
+        for item in simulators:
+            if item.popen.poll() is None:
+                item.popen.send_signal(signal.SIGINT)
+            _stop(item, _STOP_WAITS_S, interrupted=True)
+        nodes = [item for item in running if item.process.role in ('node', 'done')]
         recorders = [item for item in running if item.process.role == 'recorder']
         for item in nodes:
             if item.popen.poll() is None:
@@ -303,4 +319,9 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
             [item.describe(shown) for item in failures] + ([recovery] if recovery else [])))
     if not (out / 'metadata.yaml').is_file():
         raise GraphError(f'the recorder wrote no bag at {out}; see {shown}')
-    return GraphResult(bag=out, logs=shown, wall_s=wall, cpu_s=cpu)
+    report = shown / TIMING_REPORT
+    timing = LoopTimingSummary.read(report) if report.is_file() else None
+    if timing is None and not settings.vehicle:
+        raise GraphError(f'the simulator wrote no timing report at {report}; see its log in '
+                         f'{shown}')
+    return GraphResult(bag=out, logs=shown, wall_s=wall, cpu_s=cpu, timing=timing)

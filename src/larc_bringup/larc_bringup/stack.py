@@ -54,7 +54,9 @@ class NodeProcess:
         Python modules it needs beyond ours; without them it is left out, visibly.
     role
         What the trial does with its exit: ``'done'`` (exit 0 ends the trial),
-        ``'recorder'`` (stopped last), or ``'node'`` (any exit is a failure).
+        ``'simulator'`` (stopped first, so that the plant never steps on without its
+        controller, and any exit before is a failure), ``'recorder'`` (stopped last), or
+        ``'node'`` (any exit is a failure).
 
     """
 
@@ -96,6 +98,8 @@ class StackSettings:
         MCAP chunk compression of the bag, ``none`` or ``zstd`` (not with sqlite3).
     odometry_timeout
         Vehicle trials: how long to wait for the driver's first odometry [s].
+    timing_report
+        Where the simulator writes the loop's latency and late steps at shutdown, or None.
 
     """
 
@@ -109,6 +113,7 @@ class StackSettings:
     storage: str = 'mcap'
     odometry_timeout: float = ODOMETRY_TIMEOUT_S
     compression: str = 'none'
+    timing_report: Path | None = None
 
 
 def plan_stack(settings: StackSettings) -> list[NodeProcess]:
@@ -150,8 +155,10 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
         if not lockstep:
             assert settings.real_time_factor is not None
             sim['real_time_factor'] = float(settings.real_time_factor)
+        if settings.timing_report is not None:
+            sim['timing_report'] = str(settings.timing_report)
         processes.append(NodeProcess('auv_sim_node', 'auv_sim_node', 'auv_sim_node',
-                                     (config / SIM_PARAMS,), sim))
+                                     (config / SIM_PARAMS,), sim, role='simulator'))
     processes += [
         NodeProcess('trajectory_publisher', 'larc_guidance', 'trajectory_publisher',
                     (config / GUIDANCE_PARAMS,), trajectory, role='done'),

@@ -35,6 +35,7 @@ def test_sim_trial_runs_every_node_on_sim_time_in_lockstep():
     assert plan['ffc_los_guidance'].overrides['max_reference_age'] == 0.0
     assert plan['larc_controller'].overrides['controller_type'] == 'rc'
     assert plan['trajectory_publisher'].role == 'done'
+    assert plan['auv_sim_node'].role == 'simulator'
     assert plan['larc_recorder'].role == 'recorder'
     assert plan['larc_recorder'].overrides['output'] == '/tmp/bag'
     recorder = plan['larc_recorder'].overrides
