@@ -83,3 +83,13 @@ auv_sim_node:
       attitude_std: 0.0           # [rad]
       linear_velocity_std: 0.0    # [m/s]
       angular_velocity_std: 0.0   # [rad/s]
+
+    # Faults of the odometry link (all off): see auv_sim_node's doc/faults.md.
+    faults:
+      drop: 0.0                   # probability a state is not published [-]
+      delay: 0.0                  # probability a state is published delay_steps late [-]
+      delay_steps: 1              # [steps]
+      duplicate: 0.0              # probability a state is published twice [-]
+      seed: 0
+      outage_start: 0.0           # [s]
+      outage_duration: 0.0        # [s], 0: no outage

@@ -9,11 +9,12 @@ validated values into a :class:`~auv_sim_node.plant.Plant` and the odometry nois
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 import math
 from typing import Any, cast
 
 from auv_sim_node.disturbance import CHANNELS, CompositeDisturbance, SEED_COMPONENTS, Sinusoid
+from auv_sim_node.faults import OdometryFaultInjector, OdometryFaults
 from auv_sim_node.hydrodynamics import derive_vehicle_parameters, rounded
 from auv_sim_node.plant import Plant
 from auv_sim_node.sensor_noise import NoiseLevels, OdometryNoise
@@ -102,6 +103,21 @@ def _schema() -> tuple[ParamSpec, ...]:
             ParamSpec(f'disturbance.{channel}.phases', tuple(s.phase for s in terms),
                       f'{channel} phases of A sin(omega t + phi) [rad]'),
         ]
+    specs += [
+        ParamSpec('faults.drop', 0.0, 'probability that a state is not published on '
+                  'auv/odometry (nor on /tf); in lockstep its step follows dt / '
+                  'real_time_factor of wall time later, with the held command [-]', 0.0, 1.0),
+        ParamSpec('faults.delay', 0.0, 'probability that a state is published '
+                  'faults.delay_steps steps late, with its own stamp [-]', 0.0, 1.0),
+        ParamSpec('faults.delay_steps', 1, 'steps a delayed state is held back [-]', 1, 1000),
+        ParamSpec('faults.duplicate', 0.0, 'probability that a state is published twice [-]',
+                  0.0, 1.0),
+        ParamSpec('faults.seed', 0, 'seed of the fault draws', 0, 2**31 - 1),
+        ParamSpec('faults.outage_start', 0.0, 'trial time an odometry outage starts [s]',
+                  0.0, 1e6),
+        ParamSpec('faults.outage_duration', 0.0,
+                  'length of the odometry outage, every state dropped; 0: none [s]', 0.0, 1e6),
+    ]
     return tuple(specs)
 
 
@@ -130,6 +146,7 @@ class SimConfig:
     disturbance: CompositeDisturbance
     noise: NoiseLevels | None
     noise_seed: int
+    faults: OdometryFaults = field(default_factory=OdometryFaults)
 
     @property
     def start_gate(self) -> StartGate:
@@ -187,7 +204,12 @@ class SimConfig:
                    disturbance=CompositeDisturbance(components,
                                                     onset=v['disturbance.onset'],
                                                     enabled=v['disturbance.enabled']),
-                   noise=noise, noise_seed=v['sensor_noise.seed'])
+                   noise=noise, noise_seed=v['sensor_noise.seed'],
+                   faults=OdometryFaults(
+                       drop=v['faults.drop'], delay=v['faults.delay'],
+                       delay_steps=v['faults.delay_steps'], duplicate=v['faults.duplicate'],
+                       seed=v['faults.seed'], outage_start=v['faults.outage_start'],
+                       outage_duration=v['faults.outage_duration']))
 
 
 def build_plant(config: SimConfig) -> Plant:
@@ -201,3 +223,9 @@ def build_plant(config: SimConfig) -> Plant:
 def build_noise(config: SimConfig) -> OdometryNoise | None:
     """Return the odometry noise generator, or None when noise is off."""
     return None if config.noise is None else OdometryNoise(config.noise, config.noise_seed)
+
+
+def build_faults(config: SimConfig) -> OdometryFaultInjector[Any] | None:
+    """Return the odometry fault injector, or None when no fault is configured."""
+    faults = config.faults
+    return OdometryFaultInjector(faults, config.dt) if faults.enabled else None
