@@ -50,6 +50,8 @@ class ControllerNode(Node):
         self._resets = 0
         self._gate = StepGate()
         self._late_steps = 0
+        self._steps = 0
+        self._watchdog_steps = 0
         self._held: tuple[int, Any] | None = None  # the controller's odometry: ns, stamp
 
         def pub(spec: topics.TopicSpec, msg_type: type) -> Any:
@@ -125,11 +127,22 @@ class ControllerNode(Node):
                 'far): guidance lags the odometry; run it closer to the vehicle',
                 throttle_duration_sec=WARN_PERIOD_S)
         ns, stamp = self._held
+        self._steps += 1
         self._publish(self._controller.step(ns * 1e-9), stamp)
+
+    def destroy_node(self) -> None:
+        """Report what the step rule ignored or took late, then destroy the node."""
+        gate = self._gate
+        self.get_logger().info(
+            f'steps: {self._steps}, of which {gate.late_steps} late; '
+            f'{gate.ignored_odometry} odometry ignored (duplicated, or late behind newer ones); '
+            f'{self._watchdog_steps} watchdog steps')
+        super().destroy_node()
 
     def _on_watchdog(self) -> None:
         output = self._controller.watchdog(self.get_clock().now().nanoseconds * 1e-9)
         if output is not None:
+            self._watchdog_steps += 1
             self._publish(output, None)
 
     def _publish(self, output: ControlOutput, stamp: Any) -> None:

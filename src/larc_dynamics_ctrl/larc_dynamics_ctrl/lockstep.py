@@ -22,16 +22,18 @@ class StepGate:
 
     Each ``on_*`` method takes the stamp [ns] of an arriving message and says whether to
     step now (:meth:`on_odometry` for the previous and for the new odometry).
-    :attr:`late_steps` counts the steps made on a setpoint older than the newest odometry.
+    :attr:`late_steps` counts the steps made on a setpoint older than the newest odometry,
+    :attr:`ignored_odometry` the odometry not newer than the newest (duplicated or late).
     """
 
     def __init__(self) -> None:
         self.late_steps = 0
+        self.ignored_odometry = 0
         self.acceleration_seen = False
         self.reset()
 
     def reset(self) -> None:
-        """Forget every stamp (the late-step count and :attr:`acceleration_seen` are kept)."""
+        """Forget every stamp (the counts and :attr:`acceleration_seen` are kept)."""
         self.odometry_ns: int | None = None
         self._stepped_odometry_ns: int | None = None
         self._used_velocity_ns: int | None = None
@@ -69,6 +71,7 @@ class StepGate:
         """
         previous = self.odometry_ns
         if previous is not None and ns <= previous:
+            self.ignored_odometry += 1
             return False, False  # out of order, or a duplicate
         before = (previous is not None and not self._stepped()
                   and previous in self._velocities and self._step(previous))

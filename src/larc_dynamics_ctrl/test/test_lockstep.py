@@ -70,6 +70,7 @@ def test_duplicates_and_out_of_order_odometry_never_step_twice() -> None:
     node = Node()
     assert node.run('O1 A1 V1 V1 A1 O1 O0 A1 V1') == [(1, 1)]
     assert node.held == EPOCH_NS + DT_NS
+    assert node.gate.ignored_odometry == 2  # O1 again, then O0
 
 
 def test_setpoints_ahead_of_a_lagging_odometry_are_remembered() -> None:

@@ -7,7 +7,9 @@ On every ``auv/odometry`` message it pairs the odometry with the newest ``auv/re
 setpoints and the ``auv/guidance/*`` signals, all with the odometry's stamp. Without a
 reference within ``max_reference_age`` it publishes nothing (the controller then commands
 zero wrench) and serves that odometry once a reference pairs with it, which keeps lockstep
-going when the trajectory publisher falls behind. Details: doc/guidance.md, section 3.
+going when the trajectory publisher falls behind. An odometry not newer than the newest
+seen (duplicated, or late behind newer ones) is ignored (:mod:`larc_guidance.odometry_order`).
+Details: doc/guidance.md, section 3.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from larc_common.rclpy_adapters import (
 from larc_guidance.config import build_gains, build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
 from larc_guidance.ffc_los import FfcLosGuidance
 from larc_guidance.messages import sample_from_reference_msg
+from larc_guidance.odometry_order import OdometryOrder
 from larc_guidance.profile import load_profile
 from larc_guidance.trajectory import reference_for, ReferenceSample
 from nav_msgs.msg import Odometry
@@ -52,6 +55,7 @@ class GuidanceNode(Node):
         self._types = cv.message_types_from_rclpy()
         self._reference: tuple[float, ReferenceSample] | None = None
         self._unserved: Odometry | None = None  # the newest odometry with no reference yet
+        self._order = OdometryOrder()
 
         def pub(spec: topics.TopicSpec, msg_type: type) -> Any:
             return self.create_publisher(msg_type, spec.name, qos_profile(spec.qos))
@@ -75,9 +79,17 @@ class GuidanceNode(Node):
             self._reference = reference
             unserved, self._unserved = self._unserved, None
             if unserved is not None:
-                self._on_odometry(unserved)
+                self._serve(unserved)
 
     def _on_odometry(self, msg: Odometry) -> None:
+        if self._order.take(cv.nanoseconds(msg.header.stamp)):
+            self._serve(msg)
+            return
+        self.get_logger().info(
+            f'ignored {self._order.ignored} odometry messages not newer than the newest '
+            '(duplicated, or late behind newer ones)', throttle_duration_sec=WARN_PERIOD_S)
+
+    def _serve(self, msg: Odometry) -> None:
         state = convert_or_warn(self, 'odometry', cv.state_from_odometry, msg,
                                 (cv.FrameError, ValueError))
         if state is None:
