@@ -16,7 +16,15 @@ from __future__ import annotations
 import time
 
 from auv_sim_node.command_hold import CommandHold
-from auv_sim_node.config import build_noise, build_plant, NODE_NAME, SCHEMA, SimConfig
+from auv_sim_node.config import (
+    build_faults,
+    build_noise,
+    build_plant,
+    NODE_NAME,
+    SCHEMA,
+    SimConfig,
+)
+from auv_sim_node.faults import Release
 from auv_sim_node.stepping import Lockstep
 from geometry_msgs.msg import WrenchStamped
 from larc_common import conversions as cv
@@ -45,6 +53,7 @@ class AuvSimNode(Node):
         self._plant = build_plant(self._config)
         self._noise = build_noise(self._config)
         self._hold = CommandHold()
+        self._faults = build_faults(self._config)
         self._types = cv.message_types_from_rclpy()
         config = self._config
 
@@ -86,6 +95,15 @@ class AuvSimNode(Node):
         # Steady timers: the node owns /clock and must not wait on it.
         self._gate_timer = self.create_timer(_GATE_POLL_S, self._on_gate_poll, clock=steady)
         self._step_timer = None
+        self._free_step_timer = None
+        if self._lockstep is not None and self._faults is not None:
+            # A state that did not go out on time gets no command, so its step is taken with
+            # the held one, dt / real_time_factor of wall time later: the stack has the time a
+            # vehicle gives it, and a command arriving meanwhile (the controller watchdog's
+            # zero wrench) is applied, as on a vehicle (doc/faults.md).
+            self._free_step_timer = self.create_timer(config.dt / config.real_time_factor,
+                                                      self._on_free_step, clock=steady,
+                                                      autostart=False)
         if self._lockstep is None:
             self._step_timer = self.create_timer(config.dt / config.real_time_factor,
                                                  self._on_tick, clock=steady)
@@ -99,6 +117,8 @@ class AuvSimNode(Node):
         self.get_logger().info(
             f'simulating at dt = {config.dt} s, {pace}, disturbance {onset}'
             + ('' if config.publish_clock else ', as a vehicle driver on the ROS clock'))
+        if self._faults is not None:
+            self.get_logger().info(f'odometry faults on: {config.faults}')
 
     def _on_command(self, msg: WrenchStamped) -> None:
         try:
@@ -135,18 +155,29 @@ class AuvSimNode(Node):
             self.get_logger().info('the stack is connected: starting the trial at t = 0')
         if self._clock_pub is None:
             self._stamp_offset = self.get_clock().now().nanoseconds * 1e-9
-        self._publish()
+        self._answered(self._publish())
 
     def _on_tick(self) -> None:
         if self._started:
             self._step()
 
+    def _on_free_step(self) -> None:
+        assert self._free_step_timer is not None
+        self._free_step_timer.cancel()
+        self._step()
+
     def _step(self) -> None:
         command = self._hold.command
         self._plant.step(command.tau1, command.tau2, command.tau3)
-        self._publish()
+        self._answered(self._publish())
 
-    def _publish(self) -> None:
+    def _answered(self, on_time: bool) -> None:
+        """In lockstep, step on by itself when no command will answer the state published."""
+        if not on_time and self._free_step_timer is not None:
+            self._free_step_timer.reset()
+
+    def _publish(self) -> bool:
+        """Publish the current state; return whether it went out on time (not faulted)."""
         types, plant = self._types, self._plant
         truth = plant.state()
         measured = truth if self._noise is None else self._noise.apply(truth)
@@ -161,15 +192,26 @@ class AuvSimNode(Node):
             odometry = cv.odometry_msg(types, measured,
                                        pose_variance=self._noise.levels.pose_variance(),
                                        twist_variance=self._noise.levels.twist_variance())
-        if self._lockstep is not None:
+        release = (Release(((odometry, measured),), on_time=True) if self._faults is None
+                   else self._faults.offer((odometry, measured)))
+        if self._lockstep is not None and release.on_time:
             # Before the publication: the command may come back before publish() returns.
             self._lockstep.published(cv.nanoseconds(odometry.header.stamp), time.monotonic())
-        self._odom_pub.publish(odometry)
+        for message, _ in release.messages:
+            self._odom_pub.publish(message)
         self._disturbance_pub.publish(
             cv.disturbance_msg(types, stamp, plant.disturbance_at(truth.t)))
         if self._tf_pub is not None:
-            self._tf_pub.publish(types.TFMessage(
-                transforms=[cv.body_transform(types, measured)]))
+            for _, state in release.messages:
+                self._tf_pub.publish(types.TFMessage(
+                    transforms=[cv.body_transform(types, state)]))
+        return release.on_time
+
+    def destroy_node(self) -> None:
+        """Report the faults injected, then destroy the node."""
+        if self._faults is not None:
+            self.get_logger().info(self._faults.counts.summary())
+        super().destroy_node()
 
 
 def main(args: list[str] | None = None) -> None:
