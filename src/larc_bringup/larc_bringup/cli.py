@@ -35,7 +35,7 @@ from larc_bringup.trial_inputs import (
 )
 from larc_common.errors import UserError
 from larc_common.files import check_output_directory, OutputExistsError
-from larc_common.params import load_parameters, ParameterError
+from larc_common.params import load_parameters, ParameterError, ParamValue
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
 from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
@@ -76,6 +76,61 @@ def _add_config_options(parser: argparse.ArgumentParser, model_error: float = 0.
                         help='overwrite outputs of an earlier run')
 
 
+_FAULT_OPTIONS = {'odometry_drop': 'faults.drop', 'odometry_delay': 'faults.delay',
+                  'odometry_delay_steps': 'faults.delay_steps',
+                  'odometry_duplicate': 'faults.duplicate', 'fault_seed': 'faults.seed'}
+
+
+def _add_fault_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group(
+        'odometry faults', 'the simulator drops, delays or duplicates its auv/odometry '
+        '(both backends, lockstep; see auv_sim_node doc/faults.md); unset options keep '
+        'faults.* of auv_sim.yaml, all off as shipped')
+    group.add_argument('--odometry-drop', type=float, default=None, metavar='P',
+                       help='probability that a state is not published')
+    group.add_argument('--odometry-delay', type=float, default=None, metavar='P',
+                       help='probability that a state is published --odometry-delay-steps '
+                            'late, behind newer ones')
+    group.add_argument('--odometry-delay-steps', type=int, default=None, metavar='N',
+                       help='how many steps a delayed state is late')
+    group.add_argument('--odometry-duplicate', type=float, default=None, metavar='P',
+                       help='probability that a state is published twice')
+    group.add_argument('--odometry-outage', type=float, nargs=2, default=None,
+                       metavar=('START', 'DURATION'),
+                       help='drop every state of trial time [START, START + DURATION) [s]')
+    group.add_argument('--fault-seed', type=int, default=None, metavar='N',
+                       help='seed of the fault draws')
+
+
+def _check_fault_options(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    for name in ('odometry_drop', 'odometry_delay', 'odometry_duplicate'):
+        p = getattr(args, name, None)
+        if p is not None and not 0.0 <= p <= 1.0:
+            option = '--' + name.replace('_', '-')
+            parser.error(f'{option} is a probability in [0, 1], got {p:g}')
+    steps = getattr(args, 'odometry_delay_steps', None)
+    if steps is not None and steps < 1:
+        parser.error(f'--odometry-delay-steps must be at least 1, got {steps}')
+    outage = getattr(args, 'odometry_outage', None)
+    if outage is not None and not all(math.isfinite(x) and x >= 0.0 for x in outage):
+        parser.error('--odometry-outage START DURATION needs two times >= 0 [s], got '
+                     + ' '.join(f'{x:g}' for x in outage))
+    seed = getattr(args, 'fault_seed', None)
+    if seed is not None and not 0 <= seed < 2**31:
+        parser.error(f'--fault-seed must be in [0, 2^31), got {seed}')
+
+
+def _fault_overrides(args: argparse.Namespace) -> dict[str, ParamValue]:
+    """Return the simulator's ``faults.*`` parameters the fault options set."""
+    values: dict[str, ParamValue] = {
+        parameter: getattr(args, option) for option, parameter in _FAULT_OPTIONS.items()
+        if getattr(args, option, None) is not None}
+    outage = getattr(args, 'odometry_outage', None)
+    if outage is not None:
+        values['faults.outage_start'], values['faults.outage_duration'] = outage
+    return values
+
+
 def _check_options(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     """Refuse option values no trial can fly (NaN, negative, empty window): argparse's exit 2."""
     t0, t1 = args.window
@@ -94,6 +149,7 @@ def _check_options(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
     gain = getattr(args, 'gain', DEFAULT_GAIN)
     if not 0.0 < gain <= 2.0:
         parser.error(f'--gain must be in (0, 2], got {gain:g}')
+    _check_fault_options(parser, args)
 
 
 def _check_inputs(args: argparse.Namespace, *, window: bool) -> None:
@@ -144,14 +200,27 @@ def _settings(args: argparse.Namespace, controller: str | None, profile: Path | 
         guidance_config=config / 'larc_guidance.yaml',
         controller_config=config / 'larc_dynamics_ctrl.yaml', storage=args.storage,
         compression=args.bag_compression,
-        overwrite=args.force, model_error=args.model_error)
+        overwrite=args.force, model_error=args.model_error,
+        sim_overrides=_fault_overrides(args))
 
 
 def _summary(label: str, result: TrialResult) -> str:
-    return (f'{label}: {result.simulated_s:.0f} s simulated in {result.wall_s:.2f} s '
+    line = (f'{label}: {result.simulated_s:.0f} s simulated in {result.wall_s:.2f} s '
             f'({result.real_time_factor:.0f}x real time, recording {result.record_s:.2f} s, '
             f'{result.messages} messages), saturated steps tau1/tau2/tau3 = '
             + '/'.join(str(n) for n in result.saturated_steps))
+    if result.faults is not None:
+        line += '\n' + result.faults.summary()
+    return line
+
+
+def _logged(log: Path, marker: str) -> str | None:
+    """Return the last line of ``log`` from ``marker`` on, or None if none has it."""
+    if not log.is_file():
+        return None
+    found = [line[line.index(marker):] for line in
+             log.read_text(encoding='utf-8', errors='replace').splitlines() if marker in line]
+    return found[-1] if found else None
 
 
 def _run(args: argparse.Namespace, label: str, controller: str | None, profile: Path | None,
@@ -239,15 +308,22 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | N
         profile=profile, vehicle=vehicle, real_time_factor=args.real_time_factor,
         controller_overrides=model_error_overrides(controller_values, args.model_error),
         storage=args.storage, odometry_timeout=driver_timeout,
-        compression=args.bag_compression)
+        compression=args.bag_compression, sim_overrides=_fault_overrides(args))
     say = (lambda line: None) if args.quiet else (
         lambda line: print(line, file=sys.stderr, flush=True))
     result = run_graph(settings, say=say)
     reached = check_trial_complete(result.bag, config / 'larc_guidance.yaml')
     cpu = ', '.join(f'{name} {seconds:.1f}' for name, seconds in result.cpu_s.items())
-    return (f'{label}: the node graph flew {reached:.1f} s in {result.wall_s:.1f} s wall '
+    line = (f'{label}: the node graph flew {reached:.1f} s in {result.wall_s:.1f} s wall '
             f'({reached / result.wall_s:.1f}x real time; CPU s: {cpu}); logs in '
             f'{result.logs}')
+    if inputs.sim.faults.enabled:
+        # What the simulator injected and what the controller's step rule made of it.
+        for node, marker in (('auv_sim_node', 'odometry faults: '),
+                             ('larc_controller', 'steps: ')):
+            found = _logged(result.logs / f'{node}.log', marker)
+            line += '\n' + (found or f'{node} logged no {marker.strip()} line')
+    return line
 
 
 def trial_main(argv: list[str] | None = None) -> int:
@@ -269,6 +345,7 @@ def trial_main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', type=Path, required=True, help='bag directory to write')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
     _add_config_options(parser)
+    _add_fault_options(parser)
     args = parser.parse_args(argv)
     if args.controller == 'larc' and args.profile is None:
         parser.error('--controller larc needs --profile (learn one with campaign.sh or '
@@ -280,6 +357,9 @@ def trial_main(argv: list[str] | None = None) -> int:
         controller = _controller(args)
         if controller == 'arc' and args.profile is not None:
             controller = 'larc'
+        if args.vehicle and _fault_overrides(args):
+            raise GraphError('the odometry fault options need the simulator: a --vehicle '
+                             'trial has none (inject faults in the driver instead)')
         backend = _resolve_backend(args, 'run_sil')
         if args.vehicle and backend != 'ros':
             raise GraphError('--vehicle needs --backend ros (the embedded runner has no '

@@ -9,6 +9,7 @@ than the simulation (figures in ``doc/embedded.md``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 from larc_common import conversions as cv
@@ -90,44 +91,54 @@ class LockstepRecorder:
         """Messages written so far."""
         return self.bag.message_count
 
-    def record_step(self, t: float, measured: VehicleState, reference: ReferenceSample,
-                    guidance: GuidanceOutput, output: ControlOutput,
-                    disturbance: Wrench5) -> None:
+    def record_step(self, t: float, odometry: Sequence[VehicleState],
+                    reference: ReferenceSample, guidance: GuidanceOutput | None,
+                    output: ControlOutput | None, disturbance: Wrench5) -> None:
         """
         Write the messages of the control step at ``t`` [s].
 
-        ``measured`` is the odometry published, ``reference`` the reference sample,
-        ``guidance`` and ``output`` the guidance and controller steps, ``disturbance`` the
-        applied ``tau_d`` [N, N m].
+        ``odometry`` is what the simulator published at this step, in order (one state, or
+        what the odometry faults released, each with its own stamp), ``reference`` the
+        reference sample, ``guidance`` and ``output`` the guidance and controller steps (None
+        when the step's own odometry did not go out on time, so neither stepped),
+        ``disturbance`` the applied ``tau_d`` [N, N m].
         """
         write = self.bag.write_raw
         stamp = stamp_ns(t)
-        x, y, z, theta, psi = measured.eta
-        u, v, w, q, r = measured.nu
-        orientation = frames.euler_zyx_to_quaternion(0.0, theta, psi)
         write(topics.CLOCK, self._clock.encode(t), stamp)
-        write(topics.ODOMETRY, self._odometry.encode(
-            t, (x, y, z), orientation, self._pose_cov, (u, v, w), (0.0, q, r), self._twist_cov),
-            stamp)
+        poses = []
+        for measured in odometry:
+            x, y, z, theta, psi = measured.eta
+            u, v, w, q, r = measured.nu
+            orientation = frames.euler_zyx_to_quaternion(0.0, theta, psi)
+            write(topics.ODOMETRY, self._odometry.encode(
+                measured.t, (x, y, z), orientation, self._pose_cov, (u, v, w), (0.0, q, r),
+                self._twist_cov), stamp)
+            poses.append((measured.t, (x, y, z), orientation))
         du, dv, dw, dq, dr = disturbance
         write(topics.DISTURBANCE, self._wrench.encode(t, du, dv, dw, 0.0, dq, dr), stamp)
-        command = output.command
-        write(topics.WRENCH_COMMAND, self._wrench.encode(t, command.tau1, 0.0, 0.0, 0.0,
-                                                         command.tau2, command.tau3), stamp)
+        if output is not None:
+            command = output.command
+            write(topics.WRENCH_COMMAND, self._wrench.encode(t, command.tau1, 0.0, 0.0, 0.0,
+                                                             command.tau2, command.tau3), stamp)
         transform, velocity, acceleration = reference_fields(reference)
         write(topics.REFERENCE, self._reference.encode(t, transform, velocity, acceleration,
                                                        reference.t), stamp)
         g = guidance
-        write(topics.VELOCITY_SETPOINT,
-              self._twist.encode(t, g.u_d, 0.0, 0.0, 0.0, g.q_d, g.r_d), stamp)
-        write(topics.ACCELERATION_SETPOINT,
-              self._twist.encode(t, g.du_d, 0.0, 0.0, 0.0, g.dq_d, g.dr_d), stamp)
-        write(topics.FEEDFORWARD, self._path_vector.encode(t, *g.feedforward), stamp)
-        write(topics.PATH_ERROR, self._path_vector.encode(t, *g.path_error), stamp)
-        write(topics.ATTITUDE_ERROR, self._path_vector.encode(t, 0.0, g.theta_e, g.psi_e),
-              stamp)
-        position, rotation = frames.pose_ned_fsd_to_enu_flu((x, y, z), orientation)
-        write(topics.TF, self._tf.encode(t, position, rotation), stamp)
+        if g is not None:
+            write(topics.VELOCITY_SETPOINT,
+                  self._twist.encode(t, g.u_d, 0.0, 0.0, 0.0, g.q_d, g.r_d), stamp)
+            write(topics.ACCELERATION_SETPOINT,
+                  self._twist.encode(t, g.du_d, 0.0, 0.0, 0.0, g.dq_d, g.dr_d), stamp)
+            write(topics.FEEDFORWARD, self._path_vector.encode(t, *g.feedforward), stamp)
+            write(topics.PATH_ERROR, self._path_vector.encode(t, *g.path_error), stamp)
+            write(topics.ATTITUDE_ERROR, self._path_vector.encode(t, 0.0, g.theta_e, g.psi_e),
+                  stamp)
+        for t_pose, position_ned, orientation in poses:
+            position, rotation = frames.pose_ned_fsd_to_enu_flu(position_ned, orientation)
+            write(topics.TF, self._tf.encode(t_pose, position, rotation), stamp)
+        if output is None:
+            return
         controller = self._controller
         if self._estimates is not None and self._estimates_gate.due(t):
             write(topics.PARAMETER_ESTIMATES, self._estimates.encode(controller.estimates()),

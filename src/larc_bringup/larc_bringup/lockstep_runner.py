@@ -4,7 +4,9 @@ The embedded lockstep runner: the stack's cores in one process, no ROS needed.
 Every control step ``dt`` it does what the ROS graph does, in the graph's order: the
 simulator publishes the clock and the odometry of time ``t``; the trajectory publisher the
 reference of trial time ``t``; guidance the setpoints; the controller the wrench command
-stamped ``t``; the simulator applies that command over ``[t, t + dt]``. It is deterministic,
+stamped ``t``; the simulator applies that command over ``[t, t + dt]``. With odometry faults
+(``faults.*``) a step whose odometry does not go out on time is neither guided nor controlled:
+the plant keeps the last command, as the lockstep simulator node does. It is deterministic,
 much faster than real time, and flies the lockstep graph's trajectory bit for bit
 (:func:`as_received`); its bag is the graph's (:mod:`larc_bringup.lockstep_recording`).
 """
@@ -17,7 +19,9 @@ import math
 from pathlib import Path
 import time
 
-from auv_sim_node.config import build_noise, build_plant
+from auv_sim_node.command_hold import ZERO_COMMAND
+from auv_sim_node.config import build_faults, build_noise, build_plant
+from auv_sim_node.faults import FaultCounts
 from larc_bringup.lockstep_recording import LockstepRecorder
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
 from larc_common import conversions as cv
@@ -49,6 +53,8 @@ class TrialResult:
         Messages recorded.
     saturated_steps
         Steps in which each actuator saturated.
+    faults
+        What the odometry faults did, or None without faults.
 
     """
 
@@ -59,6 +65,7 @@ class TrialResult:
     record_s: float
     messages: int
     saturated_steps: tuple[int, int, int]
+    faults: FaultCounts | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -89,6 +96,8 @@ def run_trial(settings: TrialSettings,
     controller = controller_from_config(inputs.controller)
     plant = build_plant(sim)
     noise = build_noise(sim)
+    faults = build_faults(sim)
+    command = ZERO_COMMAND  # the simulator's hold, before the first command
     dt = sim.dt
     steps = round(trajectory.duration / dt)
     start = time.perf_counter()
@@ -112,19 +121,32 @@ def run_trial(settings: TrialSettings,
             # What the graph's nodes read from their messages, so that both executors fly
             # the same numbers (see as_received).
             received, reference, t_step = as_received(measured, trajectory)
-            g = guidance.step(received, reference)
-            controller.set_odometry(received)
-            controller.set_velocity_setpoint(received.t, g.u_d, g.q_d, g.r_d)
-            controller.set_acceleration_setpoint(received.t, g.du_d, g.dq_d, g.dr_d)
-            out = controller.step(t_step)
+            published = (measured,)
+            g = out = None
+            if faults is not None:
+                # Late and repeated odometry changes nothing: guidance and the controller
+                # ignore a stamp not newer than their newest (doc/faults.md).
+                release = faults.offer(measured)
+                published = release.messages
+            if faults is None or release.on_time:
+                g = guidance.step(received, reference)
+                controller.set_odometry(received)
+                controller.set_velocity_setpoint(received.t, g.u_d, g.q_d, g.r_d)
+                controller.set_acceleration_setpoint(received.t, g.du_d, g.dq_d, g.dr_d)
+                out = controller.step(t_step)
+                command = out.command
+            else:
+                # The node's watchdog, checked at every step here (on its timer in the graph).
+                out = controller.watchdog(t_step)
+                if out is not None:
+                    command = out.command
             if recorder is not None:
                 t_rec = time.perf_counter()
-                recorder.record_step(t, measured, reference, g, out, plant.disturbance_at(t))
+                recorder.record_step(t, published, reference, g, out, plant.disturbance_at(t))
                 record_s += time.perf_counter() - t_rec
             if progress is not None and k and (k % report_every == 0 or k == steps):
                 progress(t, trajectory.duration)
             if k < steps:
-                command = out.command
                 plant.step(command.tau1, command.tau2, command.tau3)
     except BaseException:
         if recorder is not None:
@@ -139,7 +161,8 @@ def run_trial(settings: TrialSettings,
     return TrialResult(bag=written, steps=steps, simulated_s=trajectory.duration,
                        wall_s=time.perf_counter() - start, record_s=record_s,
                        messages=0 if recorder is None else recorder.message_count,
-                       saturated_steps=(counts[0], counts[1], counts[2]))
+                       saturated_steps=(counts[0], counts[1], counts[2]),
+                       faults=None if faults is None else faults.counts)
 
 
 def as_received(measured: VehicleState, trajectory: Trajectory

@@ -96,6 +96,8 @@ class StackSettings:
         MCAP chunk compression of the bag, ``none`` or ``zstd`` (not with sqlite3).
     odometry_timeout
         Vehicle trials: how long to wait for the driver's first odometry [s].
+    sim_overrides
+        Simulator parameters of this trial (the odometry faults of the command line).
 
     """
 
@@ -109,6 +111,7 @@ class StackSettings:
     storage: str = 'mcap'
     odometry_timeout: float = ODOMETRY_TIMEOUT_S
     compression: str = 'none'
+    sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
 
 
 def plan_stack(settings: StackSettings) -> list[NodeProcess]:
@@ -150,6 +153,7 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
         if not lockstep:
             assert settings.real_time_factor is not None
             sim['real_time_factor'] = float(settings.real_time_factor)
+        sim.update(settings.sim_overrides)
         processes.append(NodeProcess('auv_sim_node', 'auv_sim_node', 'auv_sim_node',
                                      (config / SIM_PARAMS,), sim))
     processes += [

@@ -9,14 +9,19 @@ before it returns.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 from pathlib import Path
 
 from auv_sim_node.config import NODE_NAME as SIM_NODE
 from auv_sim_node.config import SCHEMA as SIM_SCHEMA
 from auv_sim_node.config import SimConfig
-from larc_common.params import load_parameters, ParameterError, ParamValue
+from larc_common.params import (
+    load_parameters,
+    ParameterError,
+    ParamValue,
+    resolve_parameters,
+)
 from larc_dynamics_ctrl.config import CONTROLLER_TYPES, ControllerConfig
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
 from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
@@ -61,6 +66,9 @@ class TrialSettings:
         model, ARC's initial estimate) are the configured ones times ``1 - model_error``,
         while the simulated vehicle keeps its true values (the seed's Table 3 is "under
         parametric uncertainty"; 0.3 is a 30 % underestimate).
+    sim_overrides
+        Simulator parameters of this trial over ``sim_config`` (the odometry faults of the
+        command line), by name.
 
     """
 
@@ -74,6 +82,7 @@ class TrialSettings:
     compression: str = 'none'
     overwrite: bool = False
     model_error: float = 0.0
+    sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -112,7 +121,8 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     larc_common.params.ParameterError
         For an unknown controller type, a bad parameter file, guidance and publisher
         sections on different routes, a reference rate other than ``1 / dt``, or a model
-        error the controller's bounds do not allow.
+        error the controller's bounds do not allow, or odometry delayed by the
+        controller's ``stale_timeout`` or more.
     larc_guidance.profile.ProfileError
         For an unreadable profile.
 
@@ -121,7 +131,10 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
             CONTROLLER_TYPES:
         raise ParameterError(f'controller type {settings.controller_type!r} is unknown; use '
                              f'one of {CONTROLLER_TYPES}')
-    sim = SimConfig.from_values(load_parameters(SIM_SCHEMA, settings.sim_config, SIM_NODE))
+    sim_values = load_parameters(SIM_SCHEMA, settings.sim_config, SIM_NODE)
+    overrides = resolve_parameters(SIM_SCHEMA, settings.sim_overrides, source='the command line')
+    sim = SimConfig.from_values({**sim_values,
+                                 **{name: overrides[name] for name in settings.sim_overrides}})
     guidance_values = load_parameters(GUIDANCE_SCHEMA, settings.guidance_config,
                                       GUIDANCE_NODE)
     publisher_values = load_parameters(PUBLISHER_SCHEMA, settings.guidance_config,
@@ -142,6 +155,12 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     controller = ControllerConfig.from_values({
         **controller_values, **model_error_overrides(controller_values, settings.model_error),
         'controller_type': settings.controller_type or configured})
+    late = sim.faults.delay_steps * sim.dt
+    if sim.faults.delay and late >= controller.stale_timeout:
+        raise ParameterError(
+            f'odometry delayed by {sim.faults.delay_steps} steps ({late:g} s) is not below the '
+            f"controller's stale_timeout ({controller.stale_timeout:g} s), which takes "
+            'odometry that far back for a simulator restart and resets; delay fewer steps')
     return TrialInputs(sim=sim, trajectory=trajectory, gains=build_gains(guidance_values),
                        profile=profile, controller=controller)
 
