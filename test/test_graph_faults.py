@@ -22,7 +22,9 @@ pytest.importorskip('rclpy', reason='the node graph needs rclpy: run scripts/set
 
 ROOT = Path(__file__).resolve().parents[1]
 RUN_SIL = ROOT / 'scripts' / 'run_sil.sh'
-FAULTS = ['--odometry-drop', '0.05', '--odometry-delay', '0.05', '--odometry-delay-steps', '2',
+# One step late: the late state's own reference may still be guidance's newest when it
+# arrives, the case where acting on it would race the newer state to the controller.
+FAULTS = ['--odometry-drop', '0.05', '--odometry-delay', '0.05', '--odometry-delay-steps', '1',
           '--odometry-duplicate', '0.05', '--fault-seed', '3']
 
 
@@ -62,16 +64,23 @@ def test_faulted_lockstep_flies_the_embedded_runners_faulted_loop(route, tmp_pat
     assert embedded_counts[0] > 0 and embedded_counts[1] > 0 and embedded_counts[4] > 0
     for index in (0, 1, 2, 4, 5):  # dropped, delayed, lost, duplicated, states (not held)
         assert 0 <= graph_counts[index] - embedded_counts[index] <= 2
-    graph, embedded = recorded(tmp_path / 'ros'), recorded(tmp_path / 'embedded')
+    names = ('auv/odometry', 'auv/velocity_setpoint', 'auv/wrench_command')
+    graph, embedded = (recorded(tmp_path / b, names) for b in ('ros', 'embedded'))
     # The same odometry in the same order, late and repeated messages included, and one
-    # command for each state that went out on time: no step twice, none on late data.
+    # setpoint and one command for each state that went out on time: no step twice, none
+    # on late data.
     odometry = [s for s, _ in embedded['auv/odometry']]
     assert [s for s, _ in graph['auv/odometry']][:len(odometry)] == odometry
+    for name in names[1:]:
+        wanted = [s for s, _ in embedded[name]]
+        assert [s for s, _ in graph[name]][:len(wanted)] == wanted, name
     commands = [s for s, _ in embedded['auv/wrench_command']]
-    assert [s for s, _ in graph['auv/wrench_command']][:len(commands)] == commands
     trial, reference = read_trial(tmp_path / 'ros'), read_trial(tmp_path / 'embedded')
-    assert np.array_equal(trial.t, reference.t)
-    assert np.array_equal(trial.position, reference.position)
+    # The graph's extra steps may release the route's last state late, after the end.
+    n = len(reference.t)
+    assert len(trial.t) - n in (0, 1)
+    assert np.array_equal(trial.t[:n], reference.t)
+    assert np.array_equal(trial.position[:n], reference.position)
     # What the controller's step rule made of it: every repeated or late message ignored,
     # no late step, no watchdog step.
     steps, late, ignored, watchdog = _numbers(runs['ros'], 'steps: ')

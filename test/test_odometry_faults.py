@@ -29,11 +29,12 @@ def fly(short_configs, bag: Path, **faults: float) -> TrialResult:
         sim_overrides={f'faults.{name}': value for name, value in faults.items()}))
 
 
-def recorded(bag: Path) -> dict[str, list[tuple[int, object]]]:
-    """Return odometry and wrench commands as (header stamp [ns], message), in bag order."""
+def recorded(bag: Path, names: tuple[str, ...] = (topics.ODOMETRY.name,
+                                                  topics.WRENCH_COMMAND.name)
+             ) -> dict[str, list[tuple[int, object]]]:
+    """Return the messages of ``names`` as (header stamp [ns], message), in bag order."""
     typestore = jazzy_typestore()
-    found: dict[str, list[tuple[int, object]]] = {topics.ODOMETRY.name: [],
-                                                  topics.WRENCH_COMMAND.name: []}
+    found: dict[str, list[tuple[int, object]]] = {name: [] for name in names}
     with Reader(bag) as reader:
         wanted = [c for c in reader.connections if c.topic.lstrip('/') in found]
         for connection, _, data in reader.messages(connections=wanted):
