@@ -11,11 +11,12 @@ the odometry noise.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 import math
 from typing import Any, cast
 
 from auv_sim_node.disturbance import CHANNELS, CompositeDisturbance, SEED_COMPONENTS, Sinusoid
+from auv_sim_node.faults import OdometryFaultInjector, OdometryFaults
 from auv_sim_node.plant import Plant
 from auv_sim_node.sensor_noise import NoiseLevels, OdometryNoise
 from auv_sim_node.stepping import StartGate
@@ -90,10 +91,9 @@ def _schema() -> tuple[ParamSpec, ...]:
         ParamSpec('sensor_noise.linear_velocity_std', 0.0, 'u, v, w noise [m/s]', 0.0, 10.0),
         ParamSpec('sensor_noise.angular_velocity_std', 0.0, 'q, r noise [rad/s]', 0.0, 10.0),
     ]
-    for field in fields(VehicleParameters):
-        low = 0.0 if field.name.startswith('d_') else 1e-9
-        specs.append(required(f'vehicle.{field.name}', 'double', _VEHICLE_DOC[field.name],
-                              low, 1e6))
+    for name in (f.name for f in fields(VehicleParameters)):
+        low = 0.0 if name.startswith('d_') else 1e-9
+        specs.append(required(f'vehicle.{name}', 'double', _VEHICLE_DOC[name], low, 1e6))
     for channel in CHANNELS:
         terms = SEED_COMPONENTS[channel]
         specs += [
@@ -105,6 +105,21 @@ def _schema() -> tuple[ParamSpec, ...]:
             ParamSpec(f'disturbance.{channel}.phases', tuple(s.phase for s in terms),
                       f'{channel} phases of A sin(omega t + phi) [rad]'),
         ]
+    specs += [
+        ParamSpec('faults.drop', 0.0, 'probability that a state is not published on '
+                  'auv/odometry (nor on /tf); in lockstep its step follows dt / '
+                  'real_time_factor of wall time later, with the held command [-]', 0.0, 1.0),
+        ParamSpec('faults.delay', 0.0, 'probability that a state is published '
+                  'faults.delay_steps steps late, with its own stamp [-]', 0.0, 1.0),
+        ParamSpec('faults.delay_steps', 1, 'steps a delayed state is held back [-]', 1, 1000),
+        ParamSpec('faults.duplicate', 0.0, 'probability that a state is published twice [-]',
+                  0.0, 1.0),
+        ParamSpec('faults.seed', 0, 'seed of the fault draws', 0, 2**31 - 1),
+        ParamSpec('faults.outage_start', 0.0, 'trial time an odometry outage starts [s]',
+                  0.0, 1e6),
+        ParamSpec('faults.outage_duration', 0.0,
+                  'length of the odometry outage, every state dropped; 0: none [s]', 0.0, 1e6),
+    ]
     return tuple(specs)
 
 
@@ -134,6 +149,7 @@ class SimConfig:
     disturbance: CompositeDisturbance
     noise: NoiseLevels | None
     noise_seed: int
+    faults: OdometryFaults = field(default_factory=OdometryFaults)
 
     @property
     def start_gate(self) -> StartGate:
@@ -191,7 +207,12 @@ class SimConfig:
                    disturbance=CompositeDisturbance(components,
                                                     onset=v['disturbance.onset'],
                                                     enabled=v['disturbance.enabled']),
-                   noise=noise, noise_seed=v['sensor_noise.seed'])
+                   noise=noise, noise_seed=v['sensor_noise.seed'],
+                   faults=OdometryFaults(
+                       drop=v['faults.drop'], delay=v['faults.delay'],
+                       delay_steps=v['faults.delay_steps'], duplicate=v['faults.duplicate'],
+                       seed=v['faults.seed'], outage_start=v['faults.outage_start'],
+                       outage_duration=v['faults.outage_duration']))
 
 
 def build_plant(config: SimConfig) -> Plant:
@@ -205,3 +226,9 @@ def build_plant(config: SimConfig) -> Plant:
 def build_noise(config: SimConfig) -> OdometryNoise | None:
     """Return the odometry noise generator, or None when noise is off."""
     return None if config.noise is None else OdometryNoise(config.noise, config.noise_seed)
+
+
+def build_faults(config: SimConfig) -> OdometryFaultInjector[Any] | None:
+    """Return the odometry fault injector, or None when no fault is configured."""
+    faults = config.faults
+    return OdometryFaultInjector(faults, config.dt) if faults.enabled else None

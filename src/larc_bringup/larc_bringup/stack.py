@@ -100,6 +100,8 @@ class StackSettings:
         Vehicle trials: how long to wait for the driver's first odometry [s].
     timing_report
         Where the simulator writes the loop's latency and late steps at shutdown, or None.
+    sim_overrides
+        Simulator parameters of this trial (the odometry faults of the command line).
 
     """
 
@@ -114,6 +116,7 @@ class StackSettings:
     odometry_timeout: float = ODOMETRY_TIMEOUT_S
     compression: str = 'none'
     timing_report: Path | None = None
+    sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
 
 
 def plan_stack(settings: StackSettings) -> list[NodeProcess]:
@@ -155,6 +158,7 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
         if not lockstep:
             assert settings.real_time_factor is not None
             sim['real_time_factor'] = float(settings.real_time_factor)
+        sim.update(settings.sim_overrides)
         if settings.timing_report is not None:
             sim['timing_report'] = str(settings.timing_report)
         processes.append(NodeProcess('auv_sim_node', 'auv_sim_node', 'auv_sim_node',

@@ -9,7 +9,7 @@ before it returns.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 from pathlib import Path
 
@@ -68,6 +68,9 @@ class TrialSettings:
         model, ARC's initial estimate) are the configured ones times ``1 - model_error``,
         while the simulated vehicle keeps its true values (the seed's Table 3 is "under
         parametric uncertainty"; 0.3 is a 30 % underestimate).
+    sim_overrides
+        Simulator parameters of this trial over ``sim_config`` (the odometry faults of the
+        command line), by name.
 
     """
 
@@ -81,6 +84,7 @@ class TrialSettings:
     compression: str = 'none'
     overwrite: bool = False
     model_error: float = 0.0
+    sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -119,7 +123,8 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     larc_common.params.ParameterError
         For an unknown controller type, a bad parameter file, guidance and publisher
         sections on different routes, a reference rate other than ``1 / dt``, or a model
-        error the controller's bounds do not allow.
+        error the controller's bounds do not allow, or odometry delayed by the
+        controller's ``stale_timeout`` or more.
     larc_guidance.profile.ProfileError
         For an unreadable profile.
 
@@ -133,7 +138,10 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
         (PUBLISHER_SCHEMA, settings.guidance_config, PUBLISHER_NODE),
         (GUIDANCE_SCHEMA, settings.guidance_config, GUIDANCE_NODE),
         (CONTROLLER_SCHEMA, settings.controller_config, CONTROLLER_NODE))
-    sim = SimConfig.from_values(sim_values)
+    specs = {spec.name: spec for spec in SIM_SCHEMA}
+    sim = SimConfig.from_values({
+        **sim_values, **{name: specs[name].check(value, source='the command line')
+                         for name, value in settings.sim_overrides.items()}})
     trajectory = build_trajectory(publisher_values)
     if build_trajectory(guidance_values).trajectory_id != trajectory.trajectory_id:
         raise ParameterError('the trajectory publisher and guidance sections describe '
@@ -148,6 +156,12 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     controller = ControllerConfig.from_values({
         **controller_values, **model_error_overrides(controller_values, settings.model_error),
         'controller_type': settings.controller_type or configured})
+    late = sim.faults.delay_steps * sim.dt
+    if sim.faults.delay and late >= controller.stale_timeout:
+        raise ParameterError(
+            f'odometry delayed by {sim.faults.delay_steps} steps ({late:g} s) is not below the '
+            f"controller's stale_timeout ({controller.stale_timeout:g} s), which takes "
+            'odometry that far back for a simulator restart and resets; delay fewer steps')
     return TrialInputs(sim=sim, trajectory=trajectory, gains=build_gains(guidance_values),
                        profile=profile, controller=controller)
 
