@@ -7,6 +7,7 @@ auv_sim_node:
     dt: 0.01                      # [s] RK4 step and odometry period (seed: 0.01 s)
     real_time_factor: 1.0         # [-] ROS node only: 1.0 = real time, larger = faster
     actuator_time_constant: 0.0   # [s] first-order actuator lag, 0.0 = off
+    command_delay_steps: 0        # [steps of dt] the command given at step k acts from k + N
     # Seed initial conditions: x = y = 0, z = 0.15 m, u = 0.01 m/s, everything else zero.
     initial_eta: [0.0, 0.0, 0.15, 0.0, 0.0]   # x, y, z [m], theta, psi [rad]
     initial_nu: [0.01, 0.0, 0.0, 0.0, 0.0]    # u, v, w [m/s], q, r [rad/s]

@@ -49,6 +49,9 @@ def _schema() -> tuple[ParamSpec, ...]:
                   'simulated seconds per wall-clock second (ROS node only) [-]', 0.01, 1000.0),
         ParamSpec('actuator_time_constant', 0.0,
                   'first-order actuator lag, 0 disables it [s]', 0.0, 10.0),
+        ParamSpec('command_delay_steps', 0,
+                  'transport delay of the wrench command in whole steps dt: the command '
+                  'given at step k acts from step k + N [steps]', 0, 1000),
         ParamSpec('initial_eta', (0.0, 0.0, 0.15, 0.0, 0.0),
                   'initial x, y, z [m] (NED), theta, psi [rad]'),
         ParamSpec('initial_nu', (0.01, 0.0, 0.0, 0.0, 0.0),
@@ -116,6 +119,7 @@ class SimConfig:
     dt: float
     real_time_factor: float
     actuator_time_constant: float
+    command_delay_steps: int
     initial_eta: Eta
     initial_nu: Nu
     publish_tf: bool
@@ -175,6 +179,7 @@ class SimConfig:
                                 angular_velocity=v['sensor_noise.angular_velocity_std'])
         return cls(dt=v['dt'], real_time_factor=v['real_time_factor'],
                    actuator_time_constant=v['actuator_time_constant'],
+                   command_delay_steps=v['command_delay_steps'],
                    initial_eta=cast(Eta, eta), initial_nu=cast(Nu, nu),
                    publish_tf=v['publish_tf'],
                    start_after_subscribers=v['start_after_subscribers'],
@@ -194,6 +199,7 @@ def build_plant(config: SimConfig) -> Plant:
     """Return the plant at its initial state."""
     return Plant(config.vehicle, dt=config.dt,
                  actuator_time_constant=config.actuator_time_constant,
+                 command_delay_steps=config.command_delay_steps,
                  disturbance=config.disturbance, eta0=config.initial_eta,
                  nu0=config.initial_nu)
 

@@ -3,13 +3,15 @@ The 5-DOF plant of the underactuated torpedo AUV: seed eqs. (1)-(3), integrated 
 
 ``eta = (x, y, z, theta, psi)`` (NED [m], pitch and yaw [rad]), ``nu = (u, v, w, q, r)``
 (FSD [m/s], [rad/s]), input ``tau = (tau1, tau2, tau3)`` [N, N m, N m] held over a step,
-saturated and optionally lagged, plus the disturbance ``tau_d`` in all five channels. Three
-misprints of the seed are corrected (eq. (1), damping, hydrostatics; each tested). Equations,
-corrections and integration: ``src/auv_sim_node/doc/plant.md``.
+optionally delayed by whole steps, saturated and optionally lagged, plus the disturbance
+``tau_d`` in all five channels. Three misprints of the seed are corrected (eq. (1), damping,
+hydrostatics; each tested). Equations, corrections and integration:
+``src/auv_sim_node/doc/plant.md``.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from math import cos, sin
@@ -113,6 +115,9 @@ class Plant:
         Integration and control step [s]; the seed uses 0.01 s.
     actuator_time_constant
         First-order actuator lag [s]; 0 applies the (saturated) command at once.
+    command_delay_steps
+        Transport delay of the command in whole steps ``N``: the command given at step
+        ``k`` acts over step ``k + N`` (a FIFO; zero before the first arrives); 0: none.
     disturbance
         External disturbance ``tau_d(t)``; None for none.
     eta0, nu0, t0
@@ -121,7 +126,7 @@ class Plant:
     """
 
     def __init__(self, vehicle: VehicleParameters, *, dt: float = 0.01,
-                 actuator_time_constant: float = 0.0,
+                 actuator_time_constant: float = 0.0, command_delay_steps: int = 0,
                  disturbance: CompositeDisturbance | None = None,
                  eta0: Eta = (0.0, 0.0, 0.0, 0.0, 0.0), nu0: Nu = (0.0, 0.0, 0.0, 0.0, 0.0),
                  t0: float = 0.0) -> None:
@@ -130,9 +135,14 @@ class Plant:
         if not (math.isfinite(actuator_time_constant) and actuator_time_constant >= 0.0):
             raise ValueError('actuator_time_constant must be >= 0 s (0 disables the lag), '
                              f'got {actuator_time_constant!r}')
+        if isinstance(command_delay_steps, bool) or not isinstance(command_delay_steps, int) \
+                or command_delay_steps < 0:
+            raise ValueError('command_delay_steps must be a whole number of steps >= 0, got '
+                             f'{command_delay_steps!r}')
         self.vehicle = vehicle
         self.dt = dt
         self.actuator_time_constant = actuator_time_constant
+        self.command_delay_steps = command_delay_steps
         self.disturbance = disturbance
         self._c = _coefficients(vehicle)
         self._tau_max = vehicle.tau_max()
@@ -155,6 +165,8 @@ class Plant:
         self._t0 = float(t)
         self._steps = 0
         self._tau = (0.0, 0.0, 0.0)
+        self._pending: deque[tuple[float, float, float]] = deque(
+            [(0.0, 0.0, 0.0)] * self.command_delay_steps)
         self._saturated = (False, False, False)
         self._d_cache_t = math.nan
         self._d_cache: Wrench5 = _ZERO5
@@ -199,8 +211,9 @@ class Plant:
         """
         Advance one step ``dt`` holding the command ``(tau1, tau2, tau3)``.
 
-        The command is saturated to the actuator limits; a non-finite command raises
-        ValueError (the node filters those before they get here).
+        With ``command_delay_steps`` N > 0 the command is queued and the one given N steps
+        earlier acts instead. The acting command is saturated to the actuator limits; a
+        non-finite command raises ValueError (the node filters those before they get here).
 
         Raises
         ------
@@ -212,6 +225,10 @@ class Plant:
         isfinite = math.isfinite
         if not (isfinite(tau1) and isfinite(tau2) and isfinite(tau3)):
             raise ValueError(f'non-finite wrench command {(tau1, tau2, tau3)!r}')
+        pending = self._pending
+        given = (tau1, tau2, tau3)
+        if pending:
+            tau1, tau2, tau3 = pending[0]
         lim1, lim2, lim3 = self._tau_max
         c1 = min(max(tau1, -lim1), lim1)
         c2 = min(max(tau2, -lim2), lim2)
@@ -265,6 +282,9 @@ class Plant:
                 f'{new[3]!r} rad, |theta| must stay below pi/2): the vehicle is out of '
                 'control; check the controller gains and the actuator limits')
         self._x = new
+        if pending:
+            pending.popleft()
+            pending.append(given)
         self._tau = end
         self._saturated = saturated
         self._steps += 1

@@ -271,3 +271,78 @@ def test_pitch_beyond_pi_over_2_stops_the_simulation_with_a_clear_error() -> Non
 def test_reset_refuses_a_pitch_outside_assumption_1() -> None:
     with pytest.raises(ValueError, match='pi/2'):
         Plant(VEHICLE, eta0=(0.0, 0.0, 0.0, 1.6, 0.0))
+
+
+def _commands(steps: int) -> list[tuple[float, float, float]]:
+    # Varying commands, some beyond the limits, so that saturation shifts with the delay too.
+    rng = np.random.default_rng(3)
+    limits = np.array(VEHICLE.tau_max())
+    return [tuple(float(x) for x in rng.uniform(-1.5, 1.5, 3) * limits) for _ in range(steps)]
+
+
+@pytest.mark.parametrize(('delay', 'time_constant'), [(1, 0.0), (2, 0.0), (2, 0.05), (7, 0.3)])
+def test_command_delay_shifts_the_command_sequence_by_whole_steps(
+        delay: int, time_constant: float) -> None:
+    # With a delay of N steps the plant flies, step for step and bit for bit, the zero-delay
+    # plant fed N zero commands and then the same sequence.
+    commands = _commands(400)
+    kwargs = {'dt': 0.01, 'actuator_time_constant': time_constant,
+              'disturbance': CompositeDisturbance(onset=0.0),
+              'eta0': (0.0, 0.0, 1.0, 0.1, 0.2), 'nu0': (1.0, 0.1, -0.05, 0.05, 0.1)}
+    delayed = Plant(VEHICLE, command_delay_steps=delay, **kwargs)
+    shifted = Plant(VEHICLE, **kwargs)
+    saturated = 0
+    acting_sequence = [(0.0, 0.0, 0.0)] * delay + commands[:len(commands) - delay]
+    for given, acting in zip(commands, acting_sequence, strict=True):
+        delayed.step(*given)
+        shifted.step(*acting)
+        assert delayed.state() == shifted.state()
+        assert delayed.applied == shifted.applied
+        saturated += any(delayed.applied.saturated)
+    assert saturated > 0
+    undelayed = Plant(VEHICLE, **kwargs)
+    for given in commands:
+        undelayed.step(*given)
+    assert undelayed.state() != delayed.state()
+
+
+def test_a_delayed_command_acts_exactly_n_steps_later_and_reset_clears_the_queue() -> None:
+    plant = Plant(NEUTRAL, command_delay_steps=3)
+    for _ in range(2):
+        plant.step(4.0, 0.0, 0.0)
+        plant.step(0.0, 0.0, 0.0)
+        plant.step(0.0, 0.0, 0.0)
+        assert plant.nu == (0.0, 0.0, 0.0, 0.0, 0.0)  # nothing has acted yet
+        assert plant.applied.tau == (0.0, 0.0, 0.0)
+        plant.step(0.0, 0.0, 0.0)
+        assert plant.applied.tau == (4.0, 0.0, 0.0)
+        assert plant.nu[0] > 0.0
+        plant.reset((0.0, 0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0, 0.0))
+
+
+def test_a_refused_command_leaves_the_delay_queue_untouched() -> None:
+    plant = Plant(NEUTRAL, command_delay_steps=1)
+    plant.step(4.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match='non-finite'):
+        plant.step(math.nan, 0.0, 0.0)
+    plant.step(0.0, 0.0, 0.0)
+    assert plant.applied.tau == (4.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize('bad', [-1, 1.5, True])
+def test_a_command_delay_that_is_not_a_whole_number_of_steps_is_refused(bad: object) -> None:
+    with pytest.raises(ValueError, match='whole number of steps'):
+        Plant(VEHICLE, command_delay_steps=bad)  # type: ignore[arg-type]
+
+
+def test_delayed_and_lagged_step_response_is_the_lag_started_n_steps_late() -> None:
+    # A step command given at t = 0 through N = 2 steps and a 0.05 s lag:
+    # tau(t) = c (1 - exp(-(t - N dt) / T)) for t >= N dt, zero before.
+    delay, time_constant, command = 2, 0.05, (4.0, 0.5, -0.5)
+    plant = Plant(NEUTRAL, command_delay_steps=delay, actuator_time_constant=time_constant)
+    for _ in range(60):
+        plant.step(*command)
+        late = max(0.0, plant.t - delay * plant.dt)
+        factor = 1.0 - math.exp(-late / time_constant)
+        for applied, c in zip(plant.applied.tau, command, strict=True):
+            assert applied == pytest.approx(c * factor, rel=1e-12, abs=1e-15)
