@@ -22,7 +22,9 @@ def test_compare_writes_table3_figures_and_bags(tmp_path: Path, short_configs,
     assert compare_main(['--out', str(out), '--config-dir', str(short_configs['dir']),
                          '--quiet', '--jobs', '1', '--window', '0', '60']) == 0
     document = json.loads((out / 'table3.json').read_text())
-    assert set(document) == {'window_s', 'controllers'}
+    assert set(document) == {'window_s', 'plant', 'controllers'}
+    assert document['plant'] == {'command_delay_steps': 0, 'command_delay_s': 0.0,
+                                 'actuator_time_constant_s': 0.0}
     assert list(document['controllers']) == ['LARC', 'ARC', 'RC', 'PID']
     for entry in document['controllers'].values():
         assert set(entry) == {'mae', 'mse', 'bag'}
@@ -48,6 +50,27 @@ def test_compare_writes_table3_figures_and_bags(tmp_path: Path, short_configs,
 
 
 @pytest.mark.slow
+def test_compare_flies_and_states_the_latency_it_is_given(tmp_path: Path, short_configs,
+                                                          capsys) -> None:
+    common = ['--config-dir', str(short_configs['dir']), '--quiet', '--jobs', '1',
+              '--controllers', 'pid', '--window', '0', '60']
+    assert compare_main(['--out', str(tmp_path / 'prompt'), *common]) == 0
+    assert compare_main(['--out', str(tmp_path / 'late'), '--command-delay', '3',
+                         '--actuator-time-constant', '0.02', *common]) == 0
+    assert 'plant latency: command delay 3 steps (30 ms), actuator time constant 0.02 s' in \
+        capsys.readouterr().out
+    prompt, late = (json.loads((tmp_path / name / 'table3.json').read_text())
+                    for name in ('prompt', 'late'))
+    assert late['plant'] == {'command_delay_steps': 3, 'command_delay_s': pytest.approx(0.03),
+                             'actuator_time_constant_s': 0.02}
+    assert 'Plant latency: command delay 3 steps (30 ms), actuator time constant 0.02 s.' in \
+        (tmp_path / 'late' / 'table3.md').read_text()
+    # The trial flew it: a late command tracks worse than a prompt one.
+    assert late['controllers']['PID']['mae']['total'] > \
+        prompt['controllers']['PID']['mae']['total']
+
+
+@pytest.mark.slow
 def test_trial_and_campaign(tmp_path: Path, short_configs, capsys) -> None:
     config = ['--config-dir', str(short_configs['dir']), '--quiet', '--window', '0', '60']
     with pytest.raises(SystemExit):
@@ -67,6 +90,7 @@ def test_trial_and_campaign(tmp_path: Path, short_configs, capsys) -> None:
                           '--from-bag', str(tmp_path / 'pid'), *config]) == 0
     printed = capsys.readouterr().out
     assert 'iteration 0' in printed and 'iteration 1' in printed
+    assert 'plant latency: command delay 0 steps (0 ms), actuator time constant 0 s' in printed
     assert (tmp_path / 'campaign' / 'profiles' / 'k1.profile.csv').is_file()
     # What the ROS backend checks after `ros2 launch` (which may return 0 after a failure):
     # the bag must reach the route's end.

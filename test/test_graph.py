@@ -81,6 +81,27 @@ def test_graph_trial_flies_the_embedded_runners_loop(short_configs, tmp_path):
     assert (tmp_path / 'k1.profile.csv').stat().st_size > 0
 
 
+def test_graph_flies_the_command_delay_and_the_actuator_lag_as_embedded(short_configs,
+                                                                        tmp_path):
+    """The latency options reach the simulator node: the same trajectory, bit for bit."""
+    latency = ('--command-delay', '2', '--actuator-time-constant', '0.05')
+    trials = {}
+    for backend in ('ros', 'embedded'):
+        result = _run_sil('--backend', backend, '--config-dir', str(short_configs['dir']),
+                          *latency, '--out', str(tmp_path / backend), domain=69)
+        assert result.returncode == 0, result.stderr[-3000:]
+        assert 'plant latency: command delay 2 steps (20 ms), actuator time constant 0.05 s' \
+            in result.stdout
+        trials[backend] = read_trial(tmp_path / backend)
+    assert np.array_equal(trials['ros'].t, trials['embedded'].t)
+    assert np.array_equal(trials['ros'].position, trials['embedded'].position)
+    prompt = _run_sil('--backend', 'embedded', '--config-dir', str(short_configs['dir']),
+                      '--out', str(tmp_path / 'prompt'), domain=69)
+    assert prompt.returncode == 0, prompt.stderr[-3000:]
+    assert not np.array_equal(read_trial(tmp_path / 'prompt').position,
+                              trials['embedded'].position)
+
+
 def test_graph_refuses_an_existing_out_and_leaves_it_alone(short_configs, tmp_path):
     bag = tmp_path / 'old'
     bag.mkdir()

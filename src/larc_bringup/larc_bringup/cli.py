@@ -9,6 +9,7 @@ message for a :class:`~larc_common.errors.UserError` (argparse exits 2 on bad op
 from __future__ import annotations
 
 import argparse
+from collections.abc import Mapping
 from concurrent.futures import ProcessPoolExecutor
 import math
 import os
@@ -29,8 +30,10 @@ from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_bringup.stack import CONFIG_FILES, CONTROLLER_PARAMS, ODOMETRY_TIMEOUT_S, StackSettings
 from larc_bringup.trial_inputs import (
     configured_controller_type,
+    latency_overrides,
     load_trial_inputs,
     model_error_overrides,
+    TrialInputs,
     TrialSettings,
 )
 from larc_common.errors import UserError
@@ -41,6 +44,8 @@ from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
 
 CONTROLLER_CHOICES = ('larc', 'arc', 'rc', 'pid')
+_MAX_DELAY_STEPS = 1000  # the ranges of the simulator's parameters (auv_sim_node.config)
+_MAX_LAG_S = 10.0
 
 
 def repository_config() -> Path:
@@ -61,6 +66,13 @@ def _add_config_options(parser: argparse.ArgumentParser, model_error: float = 0.
     parser.add_argument('--model-error', type=float, default=model_error,
                         help="parametric uncertainty: the controller's nominal hydrodynamic "
                              'coefficients are the true ones times (1 - this)')
+    parser.add_argument('--command-delay', type=int, default=None, metavar='STEPS',
+                        help='simulator: every wrench command acts this many control steps '
+                             '(dt) late, for every trial; default: command_delay_steps of '
+                             'auv_sim.yaml in --config-dir')
+    parser.add_argument('--actuator-time-constant', type=float, default=None, metavar='S',
+                        help='simulator: first-order actuator lag [s] (0 = off), for every '
+                             'trial; default: actuator_time_constant of auv_sim.yaml')
     parser.add_argument('--window', type=float, nargs=2, default=list(DEFAULT_WINDOW),
                         metavar=('T0', 'T1'),
                         help='metrics window of trial time [s] (the seed: from the '
@@ -84,6 +96,13 @@ def _check_options(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
     if not 0.0 <= args.model_error < 1.0:
         parser.error(f'--model-error must be in [0, 1) (0.3: the model 30 % off), got '
                      f'{args.model_error:g}')
+    if args.command_delay is not None and not 0 <= args.command_delay <= _MAX_DELAY_STEPS:
+        parser.error(f'--command-delay must be a whole number of control steps in 0-'
+                     f'{_MAX_DELAY_STEPS} (2 = 20 ms at dt = 0.01 s), got {args.command_delay}')
+    lag = args.actuator_time_constant
+    if lag is not None and not (math.isfinite(lag) and 0.0 <= lag <= _MAX_LAG_S):
+        parser.error(f'--actuator-time-constant must be a time in 0-{_MAX_LAG_S:g} s (0 = no '
+                     f'lag), got {lag:g}')
     rate = getattr(args, 'real_time_factor', None)
     if rate is not None and not (math.isfinite(rate) and rate > 0.0):
         parser.error(f'--real-time-factor must be a positive speed (1.0 = real time), got '
@@ -96,12 +115,13 @@ def _check_options(parser: argparse.ArgumentParser, args: argparse.Namespace) ->
         parser.error(f'--gain must be in (0, 2], got {gain:g}')
 
 
-def _check_inputs(args: argparse.Namespace, *, window: bool) -> None:
+def _check_inputs(args: argparse.Namespace, *, window: bool) -> TrialInputs:
     """
     Refuse a bad ``--config-dir`` (or metrics window) before anything is flown or written.
 
-    Loads the parameter files as every trial will; with ``window``, also refuses a metrics
-    window that starts after the route ends, which would fail only after all the trials.
+    Loads the parameter files as every trial will and returns what they give; with
+    ``window``, also refuses a metrics window that starts after the route ends, which would
+    fail only after all the trials.
 
     Raises
     ------
@@ -124,6 +144,15 @@ def _check_inputs(args: argparse.Namespace, *, window: bool) -> None:
     if window and args.window[0] >= duration:
         raise ParameterError(f'--window starts at {args.window[0]:g} s, after the route ends '
                              f'({duration:.1f} s); choose T0 T1 within the route')
+    return inputs
+
+
+def plant_latency(inputs: TrialInputs) -> dict[str, float]:
+    """Return the loop latency the trials fly, as the reports state it."""
+    sim = inputs.sim
+    return {'command_delay_steps': sim.command_delay_steps,
+            'command_delay_s': sim.command_delay_steps * sim.dt,
+            'actuator_time_constant_s': sim.actuator_time_constant}
 
 
 def _controller(args: argparse.Namespace) -> str:
@@ -144,7 +173,17 @@ def _settings(args: argparse.Namespace, controller: str | None, profile: Path | 
         guidance_config=config / 'larc_guidance.yaml',
         controller_config=config / 'larc_dynamics_ctrl.yaml', storage=args.storage,
         compression=args.bag_compression,
-        overwrite=args.force, model_error=args.model_error)
+        overwrite=args.force, model_error=args.model_error,
+        command_delay_steps=args.command_delay,
+        actuator_time_constant=args.actuator_time_constant)
+
+
+def latency_line(latency: Mapping[str, float]) -> str:
+    """Return the loop latency of :func:`plant_latency` in one line."""
+    steps, delay_ms = latency['command_delay_steps'], latency['command_delay_s'] * 1e3
+    lag = latency['actuator_time_constant_s']
+    return (f'plant latency: command delay {steps:g} steps ({delay_ms:g} ms), actuator time '
+            f'constant {lag:g} s')
 
 
 def _summary(label: str, result: TrialResult) -> str:
@@ -238,6 +277,7 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | N
         config_dir=config, bag=bag, controller_type=inputs.controller.controller_type,
         profile=profile, vehicle=vehicle, real_time_factor=args.real_time_factor,
         controller_overrides=model_error_overrides(controller_values, args.model_error),
+        sim_overrides=latency_overrides(args.command_delay, args.actuator_time_constant),
         storage=args.storage, odometry_timeout=driver_timeout,
         compression=args.bag_compression)
     say = (lambda line: None) if args.quiet else (
@@ -274,9 +314,13 @@ def trial_main(argv: list[str] | None = None) -> int:
         parser.error('--controller larc needs --profile (learn one with campaign.sh or '
                      '`learn`); without a profile use --controller arc')
     _check_options(parser, args)
+    if args.vehicle and (args.command_delay is not None
+                         or args.actuator_time_constant is not None):
+        parser.error('--command-delay and --actuator-time-constant set the simulator; with '
+                     '--vehicle the vehicle has its own latency: drop them or --vehicle')
     try:
         check_output_directory(args.out, overwrite=args.force)
-        _check_inputs(args, window=False)
+        inputs = _check_inputs(args, window=False)
         controller = _controller(args)
         if controller == 'arc' and args.profile is not None:
             controller = 'larc'
@@ -286,6 +330,8 @@ def trial_main(argv: list[str] | None = None) -> int:
                              'vehicle driver)')
         print(_fly(args, backend, controller.upper(), controller, args.profile,
                    args.out, vehicle=args.vehicle, driver_timeout=args.driver_timeout))
+        if not args.vehicle:
+            print(latency_line(plant_latency(inputs)))
     except UserError as exc:
         print(f'run_sil: {exc}', file=sys.stderr)
         return 1
@@ -324,8 +370,9 @@ def campaign_main(argv: list[str] | None = None) -> int:
     rows = []
     try:
         check_output_directory(out, overwrite=True)  # its bags and profiles are checked each
-        _check_inputs(args, window=True)
+        inputs = _check_inputs(args, window=True)
         backend = _resolve_backend(args, 'campaign')
+        print(latency_line(plant_latency(inputs)), flush=True)
         for k in range(args.iterations + 1):
             if k == 0 and args.from_bag is not None:
                 bag = args.from_bag
@@ -398,7 +445,7 @@ def compare_main(argv: list[str] | None = None) -> int:
             if path.exists() and not args.force:
                 raise OutputExistsError(f'{path} exists; pass --force to overwrite it or '
                                         'choose another --out')
-        _check_inputs(args, window=True)
+        inputs = _check_inputs(args, window=True)
         backend = _resolve_backend(args, 'compare')
         out.mkdir(parents=True, exist_ok=True)
         baselines = [name for name in ('ARC', 'RC', 'PID') if name in chosen]
@@ -418,7 +465,7 @@ def compare_main(argv: list[str] | None = None) -> int:
         for line in results.values():
             print(line)
         window = (args.window[0], args.window[1])
-        document, trials = table3(bags, out, window)
+        document, trials = table3(bags, out, window, plant=plant_latency(inputs))
         written = write_table3(document, out, overwrite=args.force)
         written += write_figures(trials, bags, out, overwrite=args.force, window=window)
     except UserError as exc:
@@ -444,3 +491,5 @@ def _print_table(document: dict[str, Any]) -> None:
             print(f'LARC vs ARC total {kind.upper()}: {cut:.1f} % lower')
     window = document['window_s']
     print(f'metrics window: {window[0]:g}-{window[1]:g} s of trial time')
+    if 'plant' in document:
+        print(latency_line(document['plant']))

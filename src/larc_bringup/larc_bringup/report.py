@@ -50,9 +50,14 @@ def reduction(better: float, worse: float) -> float:
 
 
 def table3(bags: dict[str, Path], out_dir: Path,
-           window: tuple[float, float] = DEFAULT_WINDOW) -> tuple[dict[str, Any],
-                                                                  dict[str, Trial]]:
-    """Return the ``table3.json`` document of ``bags`` (by controller) and their trials."""
+           window: tuple[float, float] = DEFAULT_WINDOW, *,
+           plant: dict[str, float] | None = None) -> tuple[dict[str, Any], dict[str, Trial]]:
+    """
+    Return the ``table3.json`` document of ``bags`` (by controller) and their trials.
+
+    ``plant`` is the loop latency the trials flew (``command_delay_steps``,
+    ``command_delay_s``, ``actuator_time_constant_s``), stated in the document as given.
+    """
     trials = {name: read_trial(bags[name]) for name in CONTROLLERS if name in bags}
     controllers: dict[str, Any] = {}
     for name, trial in trials.items():
@@ -60,7 +65,11 @@ def table3(bags: dict[str, Path], out_dir: Path,
         controllers[name] = {'mae': metrics['mae'], 'mse': metrics['mse'],
                              'bag': str(Path(bags[name]).resolve().relative_to(
                                  out_dir.resolve()))}
-    return {'window_s': [window[0], window[1]], 'controllers': controllers}, trials
+    document: dict[str, Any] = {'window_s': [window[0], window[1]]}
+    if plant is not None:
+        document['plant'] = dict(plant)
+    document['controllers'] = controllers
+    return document, trials
 
 
 def table3_markdown(document: dict[str, Any]) -> str:
@@ -81,6 +90,12 @@ def table3_markdown(document: dict[str, Any]) -> str:
     lines += ['', f'Window {window[0]:g}-{window[1]:g} s of trial time; x, y, z errors in m '
               '(MSE in m^2), psi and theta against the path angles in degrees (MSE in deg^2). '
               'Total is the plain sum of the five channels, as in the seed.']
+    plant = document.get('plant')
+    if plant is not None:
+        steps, delay_ms = plant['command_delay_steps'], plant['command_delay_s'] * 1e3
+        lag = plant['actuator_time_constant_s']
+        lines.append(f'Plant latency: command delay {steps:g} steps ({delay_ms:g} ms), '
+                     f'actuator time constant {lag:g} s.')
     if 'LARC' in ours and 'ARC' in ours:
         for kind, seed_cut in (('mae', 34.2), ('mse', 55.6)):
             cut = reduction(ours['LARC'][kind]['total'], ours['ARC'][kind]['total'])

@@ -90,6 +90,9 @@ class StackSettings:
         wall clock at that speed.
     controller_overrides
         Controller parameters of this trial (the model error of a comparison).
+    sim_overrides
+        Simulator parameters of this trial (the loop latency: ``command_delay_steps``,
+        ``actuator_time_constant``).
     storage
         Bag storage of the recorder, ``mcap`` or ``sqlite3``.
     compression
@@ -106,6 +109,7 @@ class StackSettings:
     vehicle: bool = False
     real_time_factor: float | None = None
     controller_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
+    sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
     storage: str = 'mcap'
     odometry_timeout: float = ODOMETRY_TIMEOUT_S
     compression: str = 'none'
@@ -119,6 +123,9 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
     if settings.compression != 'none' and settings.storage != 'mcap':
         raise ParameterError(f'{settings.storage} storage cannot compress; --bag-compression '
                              f'{settings.compression} needs --storage mcap')
+    if settings.vehicle and settings.sim_overrides:
+        raise ParameterError('a command delay or an actuator lag is a simulator setting; a '
+                             'vehicle trial has its own latency: drop them or the vehicle')
     config = settings.config_dir
     sim_time = not settings.vehicle
     common: dict[str, ParamValue] = {'use_sim_time': sim_time}
@@ -146,7 +153,7 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
             # node on sim time (4), the trajectory publisher's clock-following subscription
             # and the recorder's. auv/wrench_command: the controller.
             'start_after_subscribers': 3, 'start_after_clock_subscribers': 6,
-            'start_after_command_publishers': 1}
+            'start_after_command_publishers': 1, **settings.sim_overrides}
         if not lockstep:
             assert settings.real_time_factor is not None
             sim['real_time_factor'] = float(settings.real_time_factor)

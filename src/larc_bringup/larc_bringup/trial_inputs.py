@@ -61,6 +61,9 @@ class TrialSettings:
         model, ARC's initial estimate) are the configured ones times ``1 - model_error``,
         while the simulated vehicle keeps its true values (the seed's Table 3 is "under
         parametric uncertainty"; 0.3 is a 30 % underestimate).
+    command_delay_steps, actuator_time_constant
+        Loop latency of the simulated vehicle: the command acts this many whole steps late
+        [steps], through a first-order actuator lag [s]; None keeps the simulator file's.
 
     """
 
@@ -74,6 +77,8 @@ class TrialSettings:
     compression: str = 'none'
     overwrite: bool = False
     model_error: float = 0.0
+    command_delay_steps: int | None = None
+    actuator_time_constant: float | None = None
 
 
 @dataclass(frozen=True)
@@ -121,7 +126,9 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
             CONTROLLER_TYPES:
         raise ParameterError(f'controller type {settings.controller_type!r} is unknown; use '
                              f'one of {CONTROLLER_TYPES}')
-    sim = SimConfig.from_values(load_parameters(SIM_SCHEMA, settings.sim_config, SIM_NODE))
+    sim = SimConfig.from_values({
+        **load_parameters(SIM_SCHEMA, settings.sim_config, SIM_NODE),
+        **latency_overrides(settings.command_delay_steps, settings.actuator_time_constant)})
     guidance_values = load_parameters(GUIDANCE_SCHEMA, settings.guidance_config,
                                       GUIDANCE_NODE)
     publisher_values = load_parameters(PUBLISHER_SCHEMA, settings.guidance_config,
@@ -168,6 +175,33 @@ def configured_controller_type(controller_values: Mapping[str, ParamValue],
         raise ParameterError(f'controller_type {kind!r} in {source} is unknown; write one of '
                              f'{choices} there (LARC is arc with a profile)')
     return kind
+
+
+def latency_overrides(command_delay_steps: int | None,
+                      actuator_time_constant: float | None) -> dict[str, ParamValue]:
+    """
+    Return the simulator parameters of a trial's loop latency, by name (None: not set).
+
+    Raises
+    ------
+    larc_common.params.ParameterError
+        For a delay that is not a whole number of steps >= 0 or a negative or non-finite
+        time constant.
+
+    """
+    overrides: dict[str, ParamValue] = {}
+    if command_delay_steps is not None:
+        if isinstance(command_delay_steps, bool) or not isinstance(command_delay_steps, int) \
+                or command_delay_steps < 0:
+            raise ParameterError(f'command delay {command_delay_steps!r} must be a whole '
+                                 'number of steps >= 0')
+        overrides['command_delay_steps'] = command_delay_steps
+    if actuator_time_constant is not None:
+        if not (math.isfinite(actuator_time_constant) and actuator_time_constant >= 0.0):
+            raise ParameterError(f'actuator time constant {actuator_time_constant!r} must be '
+                                 '>= 0 s (0 disables the lag)')
+        overrides['actuator_time_constant'] = float(actuator_time_constant)
+    return overrides
 
 
 def model_error_overrides(controller_values: Mapping[str, ParamValue],

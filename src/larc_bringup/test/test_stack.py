@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 from larc_bringup.stack import overrides_document, plan_stack, StackSettings
+from larc_common.params import ParameterError
 import pytest
 import yaml
 
@@ -52,6 +53,25 @@ def test_real_time_trial_keeps_the_files_pairing_limit():
     assert plan['auv_sim_node'].overrides['lockstep'] is False
     assert plan['auv_sim_node'].overrides['real_time_factor'] == 2.0
     assert 'max_reference_age' not in plan['ffc_los_guidance'].overrides
+
+
+def test_the_trials_latency_goes_to_the_simulator_in_its_own_types(tmp_path):
+    plan = _plan(sim_overrides={'command_delay_steps': 2, 'actuator_time_constant': 0.05})
+    sim = plan['auv_sim_node'].overrides
+    assert sim['command_delay_steps'] == 2 and sim['actuator_time_constant'] == 0.05
+    # rclpy refuses an integer for a double parameter and a double for an integer one.
+    document = overrides_document(plan['auv_sim_node'])['/auv_sim_node']['ros__parameters']
+    assert type(document['command_delay_steps']) is int
+    assert type(document['actuator_time_constant']) is float
+    for name, process in plan.items():
+        if name != 'auv_sim_node':
+            assert 'command_delay_steps' not in process.overrides
+
+
+def test_a_vehicle_trial_refuses_a_simulator_latency():
+    with pytest.raises(ParameterError, match='a command delay or an actuator lag is a '
+                                             'simulator setting'):
+        _plan(vehicle=True, sim_overrides={'command_delay_steps': 2})
 
 
 def test_vehicle_trial_has_no_simulator_and_waits_for_the_driver():

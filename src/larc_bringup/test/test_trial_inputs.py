@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+from auv_sim_node.config import build_plant
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
 from larc_common.params import load_parameters, ParameterError
 from larc_dynamics_ctrl.config import NODE_NAME, SCHEMA
@@ -49,3 +50,25 @@ def test_inconsistent_guidance_files_are_refused(tmp_path: Path, old: str, new: 
     guidance.write_text(text.replace(old, new))
     with pytest.raises(ParameterError, match=message):
         load_trial_inputs(TrialSettings(**{**FILES, 'guidance_config': guidance}))
+
+
+def test_the_trials_latency_overrides_the_simulator_file() -> None:
+    shipped = load_trial_inputs(TrialSettings(**FILES)).sim
+    assert (shipped.command_delay_steps, shipped.actuator_time_constant) == (0, 0.0)
+    delayed = load_trial_inputs(TrialSettings(command_delay_steps=2,
+                                              actuator_time_constant=0.05, **FILES)).sim
+    assert (delayed.command_delay_steps, delayed.actuator_time_constant) == (2, 0.05)
+    plant = build_plant(delayed)
+    assert (plant.command_delay_steps, plant.actuator_time_constant) == (2, 0.05)
+
+
+@pytest.mark.parametrize(('settings', 'message'), [
+    ({'command_delay_steps': -1}, 'command delay -1 must be a whole number of steps'),
+    ({'command_delay_steps': 1.5}, 'command delay 1.5 must be a whole number of steps'),
+    ({'actuator_time_constant': float('nan')}, 'actuator time constant nan must be >= 0 s'),
+    ({'actuator_time_constant': -0.1}, r'actuator time constant -0.1 must be >= 0 s'),
+])
+def test_a_latency_no_plant_can_fly_is_refused(settings: dict[str, object],
+                                               message: str) -> None:
+    with pytest.raises(ParameterError, match=message):
+        load_trial_inputs(TrialSettings(**{**FILES, **settings}))  # type: ignore[arg-type]
