@@ -12,11 +12,13 @@ Resulting gains and the derivative trial: doc/controller.md, section 4.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 import math
 
 from larc_common.frames import Vector3
 from larc_dynamics_ctrl.model import KnownModel, ParameterSet
+import numpy as np
 
 DESIGN_SPEED = 9.7 * 2.0 * math.pi / 45.0
 """Route speed of the seed's side-wall helix, eq. (22) [m/s]."""
@@ -84,3 +86,168 @@ def simc_pi(known: KnownModel, parameters: ParameterSet, kp: Vector3, *,
         return (values[0], values[1], values[2])
     return PiTuning(kp=kp, ki=three(out['ki']), integral_time=three(out['ti']),
                     linear_damping=three(out['d']), time_constant=three(out['tau1']))
+
+
+def _spectral_radius(inertia: float, damping: float, compensated_damping: float,
+                     gain: float, integral_gain: float, dt: float, delay_steps: int,
+                     actuator_time_constant: float) -> float:
+    """
+    Return the largest pole modulus of one velocity channel's sampled closed loop.
+
+    Plant ``m nu_dot = -d nu + a`` with ``a`` the actuator output: the command held over each
+    step ``dt``, ``delay_steps`` steps late, through the lag ``1 / (T s + 1)`` (integrated
+    exactly, as the simulator does); law ``tau = (d_hat - K) nu + I``,
+    ``I_k+1 = I_k - K_I dt nu_k``. States: ``nu``, the lag output, ``I``, the queue.
+    """
+    if actuator_time_constant > 0.0:
+        f = math.exp(-dt / actuator_time_constant)
+        g = actuator_time_constant / dt * (1.0 - f)  # step average of the lag's free response
+    else:
+        f = g = 0.0
+    n = 3 + delay_steps
+    law = np.zeros(n)
+    law[0], law[2] = compensated_damping - gain, 1.0
+    acting = np.zeros(n)
+    if delay_steps:
+        acting[3] = 1.0
+    else:
+        acting = law.copy()
+    mean_output = (1.0 - g) * acting
+    mean_output[1] += g
+    a = np.zeros((n, n))
+    a[0] = dt / inertia * mean_output
+    a[0, 0] += 1.0 - dt * damping / inertia
+    a[1] = (1.0 - f) * acting
+    a[1, 1] += f
+    a[2, 0] = -dt * integral_gain
+    a[2, 2] = 1.0 if integral_gain else 0.0
+    for i in range(delay_steps - 1):
+        a[3 + i, 4 + i] = 1.0
+    if delay_steps:
+        a[2 + delay_steps] = law
+    return float(max(abs(np.linalg.eigvals(a))))
+
+
+def latency_gain_limit(inertia: float, damping: float, *, dt: float, delay_steps: int,
+                       actuator_time_constant: float, compensated_damping: float = 0.0,
+                       integral_time: Callable[[float], float] | None = None) -> float:
+    """
+    Return the velocity-feedback gain at which one channel's sampled loop becomes unstable.
+
+    The channel is ``m nu_dot = -d nu + tau`` linearised at the design point; the command
+    acts ``delay_steps`` steps of ``dt`` late, through a first-order actuator lag. ARC and RC
+    add ``d_hat nu`` (``compensated_damping``, the damping the model term cancels); PID adds
+    the integral ``K / T_i`` with ``T_i = integral_time(K)`` (SIMC's rule depends on ``K``).
+    Without damping, lag or integral the limit is analytic: ``2 m / dt`` without delay (the
+    sampled-data limit), ``m / dt`` one step late, ``0.618 m / dt`` two steps late.
+
+    Parameters
+    ----------
+    inertia, damping
+        ``m`` [kg or kg m^2] and the linearised damping ``d_lin`` [kg/s or N m s].
+    dt
+        Control period [s].
+    delay_steps, actuator_time_constant
+        The design latency: whole steps [-] and the lag [s].
+    compensated_damping
+        ``d_hat`` [kg/s or N m s] of the model term (0 for PID).
+    integral_time
+        ``K -> T_i`` [s] for a PI law, None for a proportional one.
+
+    Returns
+    -------
+    float
+        The limit [N s/m or N m s/rad], to 1e-9 relative.
+
+    """
+    def stable(gain: float) -> bool:
+        ki = 0.0 if integral_time is None else gain / integral_time(gain)
+        return _spectral_radius(inertia, damping, compensated_damping, gain, ki, dt,
+                                delay_steps, actuator_time_constant) < 1.0
+
+    low, high = 0.0, 4.0 * inertia / dt + 2.0 * (damping + compensated_damping)
+    if stable(high):
+        raise ValueError(f'no stability limit below {high!r}: check the channel model')
+    while high - low > 1e-9 * high:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if stable(middle) else (low, middle)
+    return low
+
+
+@dataclass(frozen=True)
+class LatencyTuning:
+    """
+    Gains rated for a design latency, per channel (u, q, r), and the limits behind them.
+
+    Attributes
+    ----------
+    k_d, h_max, h_initial
+        ARC/RC feedback: the seed's, scaled by ``scale`` [N s/m, N m s/rad; N, N m].
+    scale
+        ``min(1, robust_limit / (gain_margin (K_D + h_max / delta)))`` per channel [-].
+    robust_limit
+        Loop gain ``K_D + h_max / delta`` at which the ARC/RC loop turns unstable.
+    pid
+        The PID's SIMC gains, with ``K_P = min(seed K_D, pid_limit / gain_margin)``.
+    pid_limit
+        ``K_P`` at which the PI loop with SIMC's ``T_i(K_P)`` turns unstable.
+
+    """
+
+    k_d: Vector3
+    h_max: Vector3
+    h_initial: Vector3
+    scale: Vector3
+    robust_limit: Vector3
+    pid: PiTuning
+    pid_limit: Vector3
+
+
+def latency_rated(known: KnownModel, parameters: ParameterSet, *, k_d: Vector3,
+                  h_max: Vector3, h_initial: Vector3, delta: float, dt: float,
+                  delay_steps: int, actuator_time_constant: float, gain_margin: float,
+                  operating_point: Vector3 = (DESIGN_SPEED, 0.0, DESIGN_YAW_RATE)
+                  ) -> LatencyTuning:
+    """
+    Return the seed's gains rated for a latency: every loop keeps ``gain_margin``.
+
+    Per channel, linearised at ``operating_point`` as in :func:`simc_pi`: the ARC/RC loop
+    gain inside the boundary layer, ``K_D + h_max / delta``, is scaled down (never up) to
+    ``latency_gain_limit(m, d_lin, compensated_damping=d_lin) / gain_margin``, its split
+    between ``K_D`` and the robust term kept; the PID's ``K_P`` (the seed's ``K_D``
+    otherwise) to its own PI loop's limit over the same margin, and ``K_I`` follows by SIMC.
+    Both limits scale with the inertia, so the small pitch and yaw inertias pay the latency.
+    """
+    if not gain_margin >= 1.0:
+        raise ValueError(f'gain_margin must be >= 1, got {gain_margin!r}')
+    nominal = parameters.nominal
+    out: dict[str, list[float]] = {name: [] for name in (
+        'k_d', 'h_max', 'h_initial', 'scale', 'robust_limit', 'kp', 'pid_limit')}
+    for i, (m, x0) in enumerate(zip(known.inertia, operating_point, strict=True)):
+        d_lin = nominal[3 * i + 1] + 2.0 * nominal[3 * i + 2] * abs(x0)
+        tau1 = m / d_lin
+        robust_limit = latency_gain_limit(
+            m, d_lin, dt=dt, delay_steps=delay_steps,
+            actuator_time_constant=actuator_time_constant, compensated_damping=d_lin)
+        scale = min(1.0, robust_limit / (gain_margin * (k_d[i] + h_max[i] / delta)))
+
+        def integral_time(gain: float, m: float = m, tau1: float = tau1) -> float:
+            return min(tau1, 4.0 * m / gain)  # SIMC, as simc_pi
+        pid_limit = latency_gain_limit(
+            m, d_lin, dt=dt, delay_steps=delay_steps,
+            actuator_time_constant=actuator_time_constant, integral_time=integral_time)
+        out['k_d'].append(scale * k_d[i])
+        out['h_max'].append(scale * h_max[i])
+        out['h_initial'].append(scale * h_initial[i])
+        out['scale'].append(scale)
+        out['robust_limit'].append(robust_limit)
+        out['kp'].append(min(k_d[i], pid_limit / gain_margin))
+        out['pid_limit'].append(pid_limit)
+
+    def three(values: list[float]) -> Vector3:
+        return (values[0], values[1], values[2])
+    return LatencyTuning(
+        k_d=three(out['k_d']), h_max=three(out['h_max']), h_initial=three(out['h_initial']),
+        scale=three(out['scale']), robust_limit=three(out['robust_limit']),
+        pid=simc_pi(known, parameters, three(out['kp']), operating_point=operating_point),
+        pid_limit=three(out['pid_limit']))

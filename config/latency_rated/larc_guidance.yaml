@@ -1,0 +1,1 @@
+../larc_guidance.yaml
