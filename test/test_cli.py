@@ -13,6 +13,7 @@ from larc_bringup.cli import (
     trial_main,
 )
 import pytest
+import yaml
 
 
 @pytest.mark.slow
@@ -65,6 +66,11 @@ def test_compare_flies_and_states_the_latency_it_is_given(tmp_path: Path, short_
                              'actuator_time_constant_s': 0.02}
     assert 'Plant latency: command delay 3 steps (30 ms), actuator time constant 0.02 s.' in \
         (tmp_path / 'late' / 'table3.md').read_text()
+    for name, delay, lag in (('prompt', '0', '0.0'), ('late', '3', '0.02')):
+        metadata = yaml.safe_load((tmp_path / name / 'bags' / 'pid' / 'metadata.yaml')
+                                  .read_text())['rosbag2_bagfile_information']
+        assert metadata['custom_data'] == {'auv_sim_node.command_delay_steps': delay,
+                                           'auv_sim_node.actuator_time_constant': lag}
     # The trial flew it: a late command tracks worse than a prompt one.
     assert late['controllers']['PID']['mae']['total'] > \
         prompt['controllers']['PID']['mae']['total']

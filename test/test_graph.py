@@ -19,6 +19,7 @@ from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.cli import compare_main
 import numpy as np
 import pytest
+import yaml
 
 pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
 
@@ -93,6 +94,10 @@ def test_graph_flies_the_command_delay_and_the_actuator_lag_as_embedded(short_co
         assert 'plant latency: command delay 2 steps (20 ms), actuator time constant 0.05 s' \
             in result.stdout
         trials[backend] = read_trial(tmp_path / backend)
+        metadata = yaml.safe_load((tmp_path / backend / 'metadata.yaml').read_text())
+        assert metadata['rosbag2_bagfile_information']['custom_data'] == {
+            'auv_sim_node.command_delay_steps': '2',
+            'auv_sim_node.actuator_time_constant': '0.05'}, backend
     assert np.array_equal(trials['ros'].t, trials['embedded'].t)
     assert np.array_equal(trials['ros'].position, trials['embedded'].position)
     prompt = _run_sil('--backend', 'embedded', '--config-dir', str(short_configs['dir']),

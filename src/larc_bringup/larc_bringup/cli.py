@@ -30,6 +30,7 @@ from larc_bringup.report import reduction, table3, write_figures, write_table3
 from larc_bringup.stack import CONFIG_FILES, CONTROLLER_PARAMS, ODOMETRY_TIMEOUT_S, StackSettings
 from larc_bringup.trial_inputs import (
     configured_controller_type,
+    latency_custom_data,
     latency_overrides,
     load_trial_inputs,
     model_error_overrides,
@@ -278,6 +279,7 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | N
         profile=profile, vehicle=vehicle, real_time_factor=args.real_time_factor,
         controller_overrides=model_error_overrides(controller_values, args.model_error),
         sim_overrides=latency_overrides(args.command_delay, args.actuator_time_constant),
+        bag_custom_data={} if vehicle else latency_custom_data(inputs.sim),
         storage=args.storage, odometry_timeout=driver_timeout,
         compression=args.bag_compression)
     say = (lambda line: None) if args.quiet else (

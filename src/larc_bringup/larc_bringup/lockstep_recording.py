@@ -9,6 +9,7 @@ than the simulation (figures in ``doc/embedded.md``).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from larc_common import conversions as cv
@@ -42,9 +43,9 @@ class LockstepRecorder:
 
     Creating it creates the bag and writes the static transforms and the route
     (``/tf_static``, ``auv/path``), as the simulator and the trajectory publisher do at
-    start. The parameter estimates and diagnostics follow the controller node's publication
-    rules: decimated to ``estimates_period``; on every change and every
-    ``diagnostics_period`` [s].
+    start; ``custom_data`` goes into its ``metadata.yaml``. The parameter estimates and
+    diagnostics follow the controller node's publication rules: decimated to
+    ``estimates_period``; on every change and every ``diagnostics_period`` [s].
 
     Raises
     ------
@@ -57,9 +58,10 @@ class LockstepRecorder:
                  controller: DynamicController, estimates_period: float,
                  diagnostics_period: float,
                  noise_variances: tuple[tuple[float, ...], tuple[float, ...]],
-                 compression: str = 'none') -> None:
+                 compression: str = 'none', custom_data: Mapping[str, str] | None = None
+                 ) -> None:
         self.bag = BagRecorder(path, RECORDED_TOPICS, storage=storage, overwrite=overwrite,
-                               compression=compression)
+                               compression=compression, custom_data=custom_data)
         try:
             fsd, path_frame = topics.FRAME_BASE_LINK_FSD, topics.FRAME_PATH
             self._controller = controller

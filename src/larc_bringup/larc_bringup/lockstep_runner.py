@@ -19,7 +19,7 @@ import time
 
 from auv_sim_node.config import build_noise, build_plant
 from larc_bringup.lockstep_recording import LockstepRecorder
-from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
+from larc_bringup.trial_inputs import latency_custom_data, load_trial_inputs, TrialSettings
 from larc_common import conversions as cv
 from larc_common import frames, topics
 from larc_common.stamps import NS_PER_S, seconds_from_sec_nanosec, stamp_ns, stamp_sec_nanosec
@@ -102,7 +102,8 @@ def run_trial(settings: TrialSettings,
             overwrite=settings.overwrite,
             trajectory=trajectory, controller=controller,
             estimates_period=inputs.controller.estimates_period,
-            diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances)
+            diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances,
+            custom_data=latency_custom_data(sim))
     report_every = max(1, steps // 100)
     try:
         for k in range(steps + 1):

@@ -93,6 +93,8 @@ class StackSettings:
     sim_overrides
         Simulator parameters of this trial (the loop latency: ``command_delay_steps``,
         ``actuator_time_constant``).
+    bag_custom_data
+        ``custom_data`` of the bag's ``metadata.yaml`` (the latency the trial flies).
     storage
         Bag storage of the recorder, ``mcap`` or ``sqlite3``.
     compression
@@ -110,6 +112,7 @@ class StackSettings:
     real_time_factor: float | None = None
     controller_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
     sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
+    bag_custom_data: Mapping[str, str] = field(default_factory=dict)
     storage: str = 'mcap'
     odometry_timeout: float = ODOMETRY_TIMEOUT_S
     compression: str = 'none'
@@ -190,13 +193,15 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
         unpublished.add(topics.PARAMETER_ESTIMATES.name)
     connect_first = tuple(spec.name for spec in topics.TRIAL_TOPICS
                           if spec.name not in unpublished)
+    recorder: dict[str, ParamValue] = {
+        **common, 'output': str(settings.bag), 'storage': settings.storage,
+        'compression': settings.compression, 'subscribe_last': (gate_topic,),
+        'connect_first': connect_first}
+    if settings.bag_custom_data:  # an empty list would have no parameter type in rcl
+        recorder['custom_data'] = tuple(f'{key}={value}' for key, value
+                                        in settings.bag_custom_data.items())
     processes.append(NodeProcess('larc_recorder', 'larc_recording', 'larc_recorder',
-                                 overrides={**common, 'output': str(settings.bag),
-                                            'storage': settings.storage,
-                                            'compression': settings.compression,
-                                            'subscribe_last': (gate_topic,),
-                                            'connect_first': connect_first},
-                                 role='recorder'))
+                                 overrides=recorder, role='recorder'))
     return processes
 
 

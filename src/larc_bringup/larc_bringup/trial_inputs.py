@@ -177,6 +177,12 @@ def configured_controller_type(controller_values: Mapping[str, ParamValue],
     return kind
 
 
+def latency_custom_data(sim: SimConfig) -> dict[str, str]:
+    """Return the loop latency a trial flies, as its bag's ``custom_data`` states it."""
+    return {f'{SIM_NODE}.command_delay_steps': str(sim.command_delay_steps),
+            f'{SIM_NODE}.actuator_time_constant': repr(sim.actuator_time_constant)}
+
+
 def latency_overrides(command_delay_steps: int | None,
                       actuator_time_constant: float | None) -> dict[str, ParamValue]:
     """

@@ -66,6 +66,10 @@ def test_the_trials_latency_goes_to_the_simulator_in_its_own_types(tmp_path):
     for name, process in plan.items():
         if name != 'auv_sim_node':
             assert 'command_delay_steps' not in process.overrides
+    assert 'custom_data' not in plan['larc_recorder'].overrides  # rcl cannot type []
+    stated = _plan(bag_custom_data={'auv_sim_node.command_delay_steps': '2'})
+    assert stated['larc_recorder'].overrides['custom_data'] == (
+        'auv_sim_node.command_delay_steps=2',)
 
 
 def test_a_vehicle_trial_refuses_a_simulator_latency():

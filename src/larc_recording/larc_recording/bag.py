@@ -11,7 +11,7 @@ path holds a complete bag or nothing. Layout and speed: ``doc/recording.md``.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 import shutil
@@ -198,7 +198,8 @@ class _Sqlite3Storage:
         self._writer.abort()
 
 
-def _metadata(storage: str, data: _Storage, topics: Sequence[BagTopic]) -> dict[str, Any]:
+def _metadata(storage: str, data: _Storage, topics: Sequence[BagTopic],
+              custom_data: Mapping[str, str]) -> dict[str, Any]:
     """Return ``metadata.yaml`` as Jazzy's ``ros2 bag record`` writes it (format 9)."""
     count = sum(data.message_counts.values())
     start = data.message_start_time if count else _NO_MESSAGE_START
@@ -222,7 +223,7 @@ def _metadata(storage: str, data: _Storage, topics: Sequence[BagTopic]) -> dict[
         'relative_file_paths': [data.path.name],
         'files': [{'path': data.path.name, 'starting_time': dict(starting_time),
                    'duration': dict(duration), 'message_count': count}],
-        'custom_data': None,
+        'custom_data': dict(custom_data) if custom_data else None,
         'ros_distro': ROS_DISTRO,
     }}
 
@@ -245,12 +246,16 @@ class BagRecorder:
     namespace
         Prefix for the relative topic names (``auv/odometry`` becomes
         ``/<namespace>/auv/odometry``; by default ``/auv/odometry``).
+    custom_data
+        Key-value strings for ``custom_data`` of ``metadata.yaml``, where
+        ``ros2 bag record --custom-data`` puts them (what the trial flew: its latency).
 
     """
 
     def __init__(self, path: str | Path, topics: Sequence[TopicSpec | BagTopic], *,
                  storage: str = 'mcap', overwrite: bool = False, namespace: str = '',
-                 compression: str = 'none') -> None:
+                 compression: str = 'none', custom_data: Mapping[str, str] | None = None
+                 ) -> None:
         if storage not in STORAGES:
             raise ValueError(f'unknown bag storage {storage!r}; use one of {sorted(STORAGES)}')
         if compression not in COMPRESSIONS:
@@ -272,6 +277,7 @@ class BagRecorder:
         self._partial = self._staging / self.path.name
         self._overwrite = overwrite
         self._storage_name = storage
+        self._custom_data = {str(key): str(value) for key, value in (custom_data or {}).items()}
         self.typestore = jazzy_typestore()
         self.types: MessageTypes = message_types_from_typestore(self.typestore)
         self._ids = {spec.name: channel_id for channel_id, spec in enumerate(topics, start=1)}
@@ -314,7 +320,8 @@ class BagRecorder:
         try:
             self._storage.close()
             (self._partial / 'metadata.yaml').write_text(
-                _dump(_metadata(self._storage_name, self._storage, self._topics)),
+                _dump(_metadata(self._storage_name, self._storage, self._topics,
+                                self._custom_data)),
                 encoding='utf-8')
             if self.path.exists() and self._overwrite:
                 shutil.rmtree(self.path)

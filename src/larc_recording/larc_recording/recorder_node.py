@@ -78,7 +78,8 @@ class RecorderNode(Node):
         classes: dict[str, Any] = {}
         plan = plan_recording(TRIAL_TOPICS, partial(_import_message, classes))
         self.recording = Recording(config.output, plan.recorded, storage=config.storage,
-                                   namespace=config.namespace, compression=config.compression)
+                                   namespace=config.namespace, compression=config.compression,
+                                   custom_data=config.custom_data)
         self._classes = classes
         self._namespace = config.namespace
         steady = Clock(clock_type=ClockType.STEADY_TIME)

@@ -15,7 +15,7 @@ says so once at start with the reason (:func:`plan_recording`): the TF topics ne
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from larc_common.files import OutputExistsError
@@ -39,6 +39,9 @@ SCHEMA: tuple[ParamSpec, ...] = (
     ParamSpec('connect_first', ('',),
               'topics that must each have a matched publisher before the subscribe_last ones '
               "are subscribed (the trial's publishers); empty: none"),
+    ParamSpec('custom_data', ('',),
+              'key=value strings for custom_data of metadata.yaml, as ros2 bag record '
+              '--custom-data takes them; empty: none'),
 )
 """Every parameter of the recorder node."""
 
@@ -65,6 +68,8 @@ class RecorderConfig:
         Contract names of the topics to subscribe to last.
     connect_first
         Contract names of the topics whose publishers must be matched before that.
+    custom_data
+        ``custom_data`` of the bag's ``metadata.yaml``.
 
     """
 
@@ -74,6 +79,7 @@ class RecorderConfig:
     subscribe_last: tuple[str, ...] = ()
     connect_first: tuple[str, ...] = ()
     compression: str = 'none'
+    custom_data: Mapping[str, str] = field(default_factory=dict)
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParamValue]) -> RecorderConfig:
@@ -103,10 +109,19 @@ class RecorderConfig:
                                  f'(sqlite3 cannot compress); set compression:=none')
         last, first = values['subscribe_last'], values['connect_first']
         assert isinstance(last, tuple) and isinstance(first, tuple)
+        custom = values['custom_data']
+        assert isinstance(custom, tuple)
+        custom_data = {}
+        for entry in (str(item) for item in custom if item):
+            key, equals, value = entry.partition('=')
+            if not equals or not key:
+                raise ParameterError(f'parameter custom_data entry {entry!r} is not key=value, '
+                                     "e.g. -p custom_data:=['command_delay_steps=2']")
+            custom_data[key] = value
         return cls(output=Path(output), storage=str(storage), namespace=str(namespace),
                    subscribe_last=tuple(str(name) for name in last if name),
                    connect_first=tuple(str(name) for name in first if name),
-                   compression=str(compression))
+                   compression=str(compression), custom_data=custom_data)
 
 
 def message_class_path(msgtype: str) -> tuple[str, str]:
@@ -228,7 +243,7 @@ class Recording:
         The bag directory to create; it must not exist.
     topics
         The topics to record.
-    storage, namespace, compression
+    storage, namespace, compression, custom_data
         As :class:`~larc_recording.bag.BagRecorder` takes them.
 
     Raises
@@ -239,10 +254,11 @@ class Recording:
     """
 
     def __init__(self, path: str | Path, topics: Sequence[TopicSpec], *, storage: str = 'mcap',
-                 namespace: str = '', compression: str = 'none') -> None:
+                 namespace: str = '', compression: str = 'none',
+                 custom_data: Mapping[str, str] | None = None) -> None:
         try:
             self._bag = BagRecorder(path, topics, storage=storage, namespace=namespace,
-                                    compression=compression)
+                                    compression=compression, custom_data=custom_data)
         except OutputExistsError as exc:
             # The recorder has no --force: it never overwrites a bag.
             raise OutputExistsError(f'{path} exists; choose another output directory (the '

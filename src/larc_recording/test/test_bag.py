@@ -309,3 +309,19 @@ def test_compression_is_refused_for_sqlite3_and_unknown_names(tmp_path: Path) ->
     with pytest.raises(ParameterError, match="unknown bag compression 'lz4'"):
         BagRecorder(tmp_path / 'b', TOPICS, compression='lz4')
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_custom_data_goes_into_the_metadata_where_ros2_bag_record_puts_it(
+        tmp_path: Path, storage: str) -> None:
+    data = {'auv_sim_node.command_delay_steps': '2',
+            'auv_sim_node.actuator_time_constant': '0.05'}
+    with BagRecorder(tmp_path / 'bag', TOPICS, storage=storage, custom_data=data) as bag:
+        bag.write(topics.CLOCK, cv.clock_msg(bag.types, 1.5), START_NS)
+    metadata = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())
+    assert metadata['rosbag2_bagfile_information']['custom_data'] == data
+    with Reader(tmp_path / 'bag') as reader:  # rosbags reads it as rosbag2 does
+        assert reader.message_count == 1
+    _record(tmp_path / 'plain', storage)
+    plain = yaml.safe_load((tmp_path / 'plain' / 'metadata.yaml').read_text())
+    assert plain['rosbag2_bagfile_information']['custom_data'] is None

@@ -95,6 +95,18 @@ def test_config_requires_an_output_and_a_known_storage() -> None:
         config(output='b', storage='rosbag')
 
 
+def test_config_takes_custom_data_as_key_value_strings() -> None:
+    def config(**values: Any) -> RecorderConfig:
+        return RecorderConfig.from_values(resolve_parameters(SCHEMA, values, source='test'))
+
+    assert config(output='b').custom_data == {}
+    assert config(output='b', custom_data=('a.b=2', 'c=x=y', 'd=')).custom_data == {
+        'a.b': '2', 'c': 'x=y', 'd': ''}
+    for bad in ('no_equals', '=2'):
+        with pytest.raises(ParameterError, match=f'custom_data entry {bad!r} is not key=value'):
+            config(output='b', custom_data=(bad,))
+
+
 def test_config_takes_zstd_compression_for_mcap_only() -> None:
     def config(**values: Any) -> RecorderConfig:
         return RecorderConfig.from_values(resolve_parameters(SCHEMA, values, source='test'))
