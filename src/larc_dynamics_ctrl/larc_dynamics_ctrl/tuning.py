@@ -7,7 +7,8 @@ SIMC (J. Process Control 13, 2003) gives the PI controller ``K_c = m / (tau_c + 
 ``T_i = min(tau1, 4 (tau_c + theta))`` and no derivative action. Decision: for a fair
 comparison ``K_P`` equals the ARC/RC ``K_D`` (same stiffness, same share of the sampled-data
 margin), which fixes ``tau_c + theta = m / K_D``; the anti-windup uses ``T_t = T_i``.
-Resulting gains and the derivative trial: doc/controller.md, section 4.
+Resulting gains and the derivative trial: doc/controller.md, section 4. The latency rating
+(:func:`latency_gain_limit`, :func:`latency_rated`): section 8.
 """
 
 from __future__ import annotations
