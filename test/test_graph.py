@@ -20,6 +20,7 @@ from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.cli import compare_main
 import numpy as np
 import pytest
+import yaml
 
 pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
 
@@ -113,6 +114,31 @@ def test_a_real_time_trial_reports_its_latency_and_late_steps(short_configs, tmp
     assert f"late steps {late} of {timing['steps']}" in result.stdout
     log = (bag / 'logs' / 'auv_sim_node.log').read_text()
     assert f"{timing['steps']} steps: odometry-to-wrench latency p50" in log
+
+
+def test_graph_flies_the_command_delay_and_the_actuator_lag_as_embedded(short_configs,
+                                                                        tmp_path):
+    """The latency options reach the simulator node: the same trajectory, bit for bit."""
+    latency = ('--command-delay', '2', '--actuator-time-constant', '0.05')
+    trials = {}
+    for backend in ('ros', 'embedded'):
+        result = _run_sil('--backend', backend, '--config-dir', str(short_configs['dir']),
+                          *latency, '--out', str(tmp_path / backend), domain=66)
+        assert result.returncode == 0, result.stderr[-3000:]
+        assert 'plant latency: command delay 2 steps (20 ms), actuator time constant 0.05 s' \
+            in result.stdout
+        trials[backend] = read_trial(tmp_path / backend)
+        metadata = yaml.safe_load((tmp_path / backend / 'metadata.yaml').read_text())
+        assert metadata['rosbag2_bagfile_information']['custom_data'] == {
+            'auv_sim_node.command_delay_steps': '2',
+            'auv_sim_node.actuator_time_constant': '0.05'}, backend
+    assert np.array_equal(trials['ros'].t, trials['embedded'].t)
+    assert np.array_equal(trials['ros'].position, trials['embedded'].position)
+    prompt = _run_sil('--backend', 'embedded', '--config-dir', str(short_configs['dir']),
+                      '--out', str(tmp_path / 'prompt'), domain=66)
+    assert prompt.returncode == 0, prompt.stderr[-3000:]
+    assert not np.array_equal(read_trial(tmp_path / 'prompt').position,
+                              trials['embedded'].position)
 
 
 def test_graph_refuses_an_existing_out_and_leaves_it_alone(short_configs, tmp_path):

@@ -92,6 +92,11 @@ class StackSettings:
         wall clock at that speed.
     controller_overrides
         Controller parameters of this trial (the model error of a comparison).
+    sim_overrides
+        Simulator parameters of this trial: the loop latency (``command_delay_steps``,
+        ``actuator_time_constant``) and the odometry faults of the command line.
+    bag_custom_data
+        ``custom_data`` of the bag's ``metadata.yaml`` (the latency the trial flies).
     storage
         Bag storage of the recorder, ``mcap`` or ``sqlite3``.
     compression
@@ -100,8 +105,6 @@ class StackSettings:
         Vehicle trials: how long to wait for the driver's first odometry [s].
     timing_report
         Where the simulator writes the loop's latency and late steps at shutdown, or None.
-    sim_overrides
-        Simulator parameters of this trial (the odometry faults of the command line).
 
     """
 
@@ -112,11 +115,12 @@ class StackSettings:
     vehicle: bool = False
     real_time_factor: float | None = None
     controller_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
+    sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
+    bag_custom_data: Mapping[str, str] = field(default_factory=dict)
     storage: str = 'mcap'
     odometry_timeout: float = ODOMETRY_TIMEOUT_S
     compression: str = 'none'
     timing_report: Path | None = None
-    sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
 
 
 def plan_stack(settings: StackSettings) -> list[NodeProcess]:
@@ -127,6 +131,10 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
     if settings.compression != 'none' and settings.storage != 'mcap':
         raise ParameterError(f'{settings.storage} storage cannot compress; --bag-compression '
                              f'{settings.compression} needs --storage mcap')
+    if settings.vehicle and settings.sim_overrides:
+        raise ParameterError('a command delay, an actuator lag or odometry faults are '
+                             'simulator settings; a vehicle trial has its own: drop them or '
+                             'the vehicle')
     config = settings.config_dir
     sim_time = not settings.vehicle
     common: dict[str, ParamValue] = {'use_sim_time': sim_time}
@@ -154,11 +162,10 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
             # node on sim time (4), the trajectory publisher's clock-following subscription
             # and the recorder's. auv/wrench_command: the controller.
             'start_after_subscribers': 3, 'start_after_clock_subscribers': 6,
-            'start_after_command_publishers': 1}
+            'start_after_command_publishers': 1, **settings.sim_overrides}
         if not lockstep:
             assert settings.real_time_factor is not None
             sim['real_time_factor'] = float(settings.real_time_factor)
-        sim.update(settings.sim_overrides)
         if settings.timing_report is not None:
             sim['timing_report'] = str(settings.timing_report)
         processes.append(NodeProcess('auv_sim_node', 'auv_sim_node', 'auv_sim_node',
@@ -194,13 +201,15 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
         unpublished.add(topics.PARAMETER_ESTIMATES.name)
     connect_first = tuple(spec.name for spec in topics.TRIAL_TOPICS
                           if spec.name not in unpublished)
+    recorder: dict[str, ParamValue] = {
+        **common, 'output': str(settings.bag), 'storage': settings.storage,
+        'compression': settings.compression, 'subscribe_last': (gate_topic,),
+        'connect_first': connect_first}
+    if settings.bag_custom_data:  # an empty list would have no parameter type in rcl
+        recorder['custom_data'] = tuple(f'{key}={value}' for key, value
+                                        in settings.bag_custom_data.items())
     processes.append(NodeProcess('larc_recorder', 'larc_recording', 'larc_recorder',
-                                 overrides={**common, 'output': str(settings.bag),
-                                            'storage': settings.storage,
-                                            'compression': settings.compression,
-                                            'subscribe_last': (gate_topic,),
-                                            'connect_first': connect_first},
-                                 role='recorder'))
+                                 overrides=recorder, role='recorder'))
     return processes
 
 

@@ -71,6 +71,9 @@ class TrialSettings:
     sim_overrides
         Simulator parameters of this trial over ``sim_config`` (the odometry faults of the
         command line), by name.
+    command_delay_steps, actuator_time_constant
+        Loop latency of the simulated vehicle: the command acts this many whole steps late
+        [steps], through a first-order actuator lag [s]; None keeps the simulator file's.
 
     """
 
@@ -85,6 +88,8 @@ class TrialSettings:
     overwrite: bool = False
     model_error: float = 0.0
     sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
+    command_delay_steps: int | None = None
+    actuator_time_constant: float | None = None
 
 
 @dataclass(frozen=True)
@@ -141,7 +146,8 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     specs = {spec.name: spec for spec in SIM_SCHEMA}
     sim = SimConfig.from_values({
         **sim_values, **{name: specs[name].check(value, source='the command line')
-                         for name, value in settings.sim_overrides.items()}})
+                         for name, value in settings.sim_overrides.items()},
+        **latency_overrides(settings.command_delay_steps, settings.actuator_time_constant)})
     trajectory = build_trajectory(publisher_values)
     if build_trajectory(guidance_values).trajectory_id != trajectory.trajectory_id:
         raise ParameterError('the trajectory publisher and guidance sections describe '
@@ -211,6 +217,39 @@ def configured_controller_type(controller_values: Mapping[str, ParamValue],
         raise ParameterError(f'controller_type {kind!r} in {controller_config} is unknown; '
                              f'write one of {choices} there (LARC is arc with a profile)')
     return kind
+
+
+def latency_custom_data(sim: SimConfig) -> dict[str, str]:
+    """Return the loop latency a trial flies, as its bag's ``custom_data`` states it."""
+    return {f'{SIM_NODE}.command_delay_steps': str(sim.command_delay_steps),
+            f'{SIM_NODE}.actuator_time_constant': repr(sim.actuator_time_constant)}
+
+
+def latency_overrides(command_delay_steps: int | None,
+                      actuator_time_constant: float | None) -> dict[str, ParamValue]:
+    """
+    Return the simulator parameters of a trial's loop latency, by name (None: not set).
+
+    Raises
+    ------
+    larc_common.params.ParameterError
+        For a delay that is not a whole number of steps >= 0 or a negative or non-finite
+        time constant.
+
+    """
+    overrides: dict[str, ParamValue] = {}
+    if command_delay_steps is not None:
+        if isinstance(command_delay_steps, bool) or not isinstance(command_delay_steps, int) \
+                or command_delay_steps < 0:
+            raise ParameterError(f'command delay {command_delay_steps!r} must be a whole '
+                                 'number of steps >= 0')
+        overrides['command_delay_steps'] = command_delay_steps
+    if actuator_time_constant is not None:
+        if not (math.isfinite(actuator_time_constant) and actuator_time_constant >= 0.0):
+            raise ParameterError(f'actuator time constant {actuator_time_constant!r} must be '
+                                 '>= 0 s (0 disables the lag)')
+        overrides['actuator_time_constant'] = float(actuator_time_constant)
+    return overrides
 
 
 def model_error_overrides(controller_values: Mapping[str, ParamValue],
