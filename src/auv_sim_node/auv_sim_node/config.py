@@ -75,6 +75,10 @@ def _schema() -> tuple[ParamSpec, ...]:
         ParamSpec('lockstep', False,
                   'ROS node only: step to t + dt only once the wrench command stamped t has '
                   'arrived, as fast as the stack answers (real_time_factor is then unused)'),
+        ParamSpec('max_recorder_lag', 0.0,
+                  'ROS node only, lockstep: step only while the recorder has written the '
+                  'odometry of at most this long ago [s of trial time]; 0: do not wait for it',
+                  0.0, 3600.0),
         ParamSpec('lockstep_timeout', 10.0,
                   'ROS node only, lockstep: wall-clock wait for a command before the node '
                   'ends with an error [s]', 0.01, 3600.0),
@@ -147,6 +151,7 @@ class SimConfig:
     start_timeout: float
     lockstep: bool
     lockstep_timeout: float
+    max_recorder_lag: float
     publish_clock: bool
     timing_report: str
     vehicle: VehicleParameters
@@ -207,6 +212,7 @@ class SimConfig:
                    start_after_command_publishers=v['start_after_command_publishers'],
                    start_timeout=v['start_timeout'],
                    lockstep=v['lockstep'], lockstep_timeout=v['lockstep_timeout'],
+                   max_recorder_lag=v['max_recorder_lag'],
                    publish_clock=v['publish_clock'], timing_report=v['timing_report'],
                    vehicle=vehicle,
                    disturbance=CompositeDisturbance(components,

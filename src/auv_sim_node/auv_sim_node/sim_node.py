@@ -27,7 +27,7 @@ from auv_sim_node.config import (
 )
 from auv_sim_node.faults import Release
 from auv_sim_node.loop_timing import LoopTiming
-from auv_sim_node.stepping import Lockstep
+from auv_sim_node.stepping import Lockstep, RecorderPace
 from geometry_msgs.msg import WrenchStamped
 from larc_common import conversions as cv
 from larc_common import topics
@@ -42,6 +42,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Header
 
 _GATE_POLL_S = 0.01  # steady period of the start gate and lockstep timeout checks [s]
 
@@ -96,6 +97,12 @@ class AuvSimNode(Node):
         self._started = False
         self._stamp_offset = 0.0  # ROS time of trial time 0 without /clock [s]
         self._lockstep = Lockstep(config.lockstep_timeout) if config.lockstep else None
+        self._pace = None
+        if self._lockstep is not None and config.max_recorder_lag > 0.0:
+            self._pace = RecorderPace(config.max_recorder_lag, config.lockstep_timeout)
+            self.create_subscription(Header, topics.RECORDER_PROGRESS.name,
+                                     self._on_recorder_progress,
+                                     qos_profile(topics.RECORDER_PROGRESS.qos))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         # Steady timers: the node owns /clock and must not wait on it.
         self._gate_timer = self.create_timer(_GATE_POLL_S, self._on_gate_poll, clock=steady)
@@ -141,12 +148,20 @@ class AuvSimNode(Node):
                 f'refused a non-finite wrench command {command} ({self._hold.refused} so '
                 'far); holding the last valid command', throttle_duration_sec=WARN_PERIOD_S)
         if self._lockstep is not None and self._lockstep.on_command(stamp_ns):
+            if self._pace is None or self._pace.may_step(self._state_ns, time.monotonic()):
+                self._step()
+
+    def _on_recorder_progress(self, msg: Header) -> None:
+        assert self._pace is not None
+        if self._pace.recorded(cv.nanoseconds(msg.stamp)):
             self._step()
 
     def _on_gate_poll(self) -> None:
         if self._started:
             if self._lockstep is not None:
                 self._lockstep.check(time.monotonic())
+            if self._pace is not None:
+                self._pace.check(time.monotonic())
             return
         missing = self._gate.missing(self._odom_pub.get_subscription_count(),
                                      0 if self._clock_pub is None

@@ -121,3 +121,63 @@ class Lockstep:
                 f'no wrench command stamped t = {self.awaited_ns * 1e-9:.3f} s arrived within '
                 f'{self.timeout:g} s: the controller, guidance or the trajectory publisher '
                 'stopped answering (see their logs)')
+
+
+class RecorderPace:
+    """
+    Lockstep's bound on how far the simulation may run ahead of what the recorder wrote.
+
+    The recorder takes one message per executor callback and can be slower than the rest of
+    a lockstep stack; its queues hold a bounded lag, and a recorder further behind would
+    lose messages without a word. The recorder reports the stamp of the newest odometry it
+    wrote; the simulator steps from the state stamped t only while t minus that stamp is
+    at most ``max_lag`` (up to ``max_lag`` from the trial's start before the first report).
+
+    Parameters
+    ----------
+    max_lag
+        Largest lead of the simulation over the recording [s of trial time], > 0.
+    timeout
+        Wall-clock wait for the recorder's progress before :meth:`check` raises [s].
+
+    """
+
+    def __init__(self, max_lag: float, timeout: float) -> None:
+        if not (math.isfinite(max_lag) and max_lag > 0.0):
+            raise ValueError(f'recorder lag bound must be positive, got {max_lag!r}')
+        self.max_lag_ns = round(max_lag * 1e9)
+        self.timeout = timeout
+        self.recorded_ns = 0
+        self.held_ns: int | None = None  # the state whose step waits for the recorder
+        self._since = 0.0
+
+    def may_step(self, state_ns: int, wall: float) -> bool:
+        """Return whether the step from ``state_ns`` may go; if not, it is held."""
+        if state_ns - self.recorded_ns <= self.max_lag_ns:
+            self.held_ns = None
+            return True
+        if self.held_ns != state_ns:
+            self.held_ns, self._since = state_ns, wall
+        return False
+
+    def recorded(self, stamp_ns: int) -> bool:
+        """Take the recorder's progress; return whether a held step may now go."""
+        self.recorded_ns = max(self.recorded_ns, stamp_ns)
+        return self.held_ns is not None and \
+            self.held_ns - self.recorded_ns <= self.max_lag_ns
+
+    def check(self, wall: float) -> None:
+        """
+        Raise if a step has waited for the recorder longer than the timeout.
+
+        Raises
+        ------
+        LockstepTimeoutError
+            Naming the recorder and how far it got.
+
+        """
+        if self.held_ns is not None and wall - self._since > self.timeout:
+            raise LockstepTimeoutError(
+                f'the recorder reported no progress past t = {self.recorded_ns * 1e-9:.3f} s '
+                f'within {self.timeout:g} s, with the simulation at t = '
+                f'{self.held_ns * 1e-9:.3f} s: it stopped or cannot keep up (see its log)')

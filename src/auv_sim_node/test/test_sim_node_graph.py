@@ -188,3 +188,39 @@ def test_without_tf2_msgs_the_node_says_once_that_tf_is_off(tmp_path: Path) -> N
     assert sim.stop() == 0
     assert sim.output.count('TF is off') == 1
     assert 'tf2_msgs is not installed' in sim.output
+
+
+def test_lockstep_waits_for_the_recorder_and_names_it_when_it_stops(tmp_path: Path) -> None:
+    with graph.RosGraph(tmp_path, domain=207) as ros:
+        paced = graph.params_file(tmp_path, NODE_NAME, {
+            'lockstep': True, 'max_recorder_lag': 0.05, 'lockstep_timeout': 3.0})
+        sim = ros.start('auv_sim_node', SIM_FILE, paced)
+        command_pub = ros.publisher(topics.WRENCH_COMMAND, msgs.WrenchStamped)
+        progress_pub = ros.publisher(topics.RECORDER_PROGRESS, msgs.Header)
+        odometry = ros.subscribe(topics.ODOMETRY, msgs.Odometry)
+        ros.wait_matched(command_pub, progress_pub, odometry)
+
+        def answer() -> None:  # the controller: a command of each odometry's stamp
+            for message in odometry[len(answered):]:
+                answered.append(message)
+                command_pub.publish(cv.command_msg(msgs, cv.seconds(message.header.stamp),
+                                                   WrenchCommand(1.0, 0.0, 0.0)))
+
+        answered: list = []
+        ros.spin_until(lambda: answer() or len(odometry) >= 7, 'the first 0.06 s')
+        ros.spin_for(0.5)
+        answer()
+        ros.spin_for(0.5)
+        # The step from t = 0.06 s would run 0.06 s ahead of a recording that reported
+        # nothing: it waits.
+        assert cv.seconds(odometry[-1].header.stamp) == pytest.approx(0.06)
+        progress_pub.publish(msgs.Header(stamp=odometry[-1].header.stamp))
+        ros.spin_until(lambda: answer() or cv.seconds(odometry[-1].header.stamp) >= 0.12,
+                       'the steps the recorder allows')
+        ros.spin_for(0.5)
+        answer()
+        ros.spin_for(0.5)
+        assert cv.seconds(odometry[-1].header.stamp) == pytest.approx(0.12)
+        # No more progress: after lockstep_timeout the simulator ends, naming the recorder.
+        assert sim.process.wait(timeout=10.0) == 1, sim.output
+    assert 'the recorder reported no progress past t = 0.060 s within 3 s' in sim.output

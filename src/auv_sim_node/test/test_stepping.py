@@ -1,6 +1,6 @@
 """The simulator's start gate and lockstep rule, without ROS."""
 
-from auv_sim_node.stepping import Lockstep, LockstepTimeoutError, StartGate
+from auv_sim_node.stepping import Lockstep, LockstepTimeoutError, RecorderPace, StartGate
 import pytest
 
 
@@ -32,3 +32,29 @@ def test_start_gate_timeout_names_what_is_missing():
     gate.check([], waited=50.0, timeout=10.0)
     with pytest.raises(LockstepTimeoutError, match='auv/odometry subscriptions 1/3'):
         gate.check(missing, waited=10.5, timeout=10.0)
+
+
+def test_lockstep_waits_for_a_recorder_that_fell_behind() -> None:
+    pace = RecorderPace(max_lag=2.0, timeout=5.0)
+    second = 1_000_000_000
+    assert pace.may_step(2 * second, wall=0.0)  # up to the lag before the first report
+    assert not pace.may_step(2 * second + 10_000_000, wall=1.0)
+    assert not pace.recorded(5_000_000)  # still 2.005 s behind the held state
+    pace.check(wall=5.9)  # waited 4.9 s of the 5
+    assert pace.recorded(10_000_000)  # exactly 2 s behind: the held step may go
+    assert pace.may_step(2 * second + 10_000_000, wall=6.0)
+    assert pace.held_ns is None
+    assert not pace.recorded(3 * second)  # nothing held: nothing to release
+    assert pace.recorded_ns == 3 * second and not pace.recorded(second)  # never backwards
+
+
+def test_a_recorder_that_stops_reporting_ends_the_trial_naming_it() -> None:
+    pace = RecorderPace(max_lag=1.0, timeout=5.0)
+    assert not pace.may_step(1_500_000_000, wall=10.0)
+    pace.check(wall=15.0)
+    with pytest.raises(LockstepTimeoutError, match=r'recorder reported no progress past '
+                                                   r't = 0.000 s within 5 s, with the '
+                                                   r'simulation at t = 1.500 s'):
+        pace.check(wall=15.1)
+    with pytest.raises(ValueError, match='must be positive'):
+        RecorderPace(max_lag=0.0, timeout=5.0)

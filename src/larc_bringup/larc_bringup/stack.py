@@ -29,6 +29,8 @@ START_TIMEOUT_S = 60.0
 """Wall-clock wait of the simulator for the stack to connect [s]."""
 LOCKSTEP_TIMEOUT_S = 10.0
 """Wall-clock wait of the simulator in lockstep for one step's command [s]."""
+RECORDER_LAG_S = 2.0
+"""In lockstep, how far [s of trial time] the simulation may run ahead of the recording."""
 ODOMETRY_TIMEOUT_S = 30.0
 """Wait of a vehicle trial for the driver's first odometry [s]."""
 
@@ -157,6 +159,8 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
         sim: dict[str, ParamValue] = {
             # The simulator owns /clock: it does not run on it (its timers are steady).
             'use_sim_time': False, 'lockstep': lockstep,
+            # Lockstep stays within the recorder's reach (its queues hold 10 s).
+            'max_recorder_lag': RECORDER_LAG_S if lockstep else 0.0,
             'lockstep_timeout': LOCKSTEP_TIMEOUT_S, 'start_timeout': START_TIMEOUT_S,
             # auv/odometry: guidance, controller, recorder. /clock: the time source of each
             # node on sim time (4), the trajectory publisher's clock-following subscription

@@ -89,6 +89,9 @@ PARAMETER_ESTIMATES = TopicSpec('auv/controller/parameter_estimates',
                                 'std_msgs/msg/Float64MultiArray', CONTROL_QOS)
 """ARC/RC estimates: Theta_hat, then h_hat; layout.dim[0].label lists their names."""
 DIAGNOSTICS = TopicSpec('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', CONTROL_QOS)
+RECORDER_PROGRESS = TopicSpec('auv/recorder/progress', 'std_msgs/msg/Header', CONTROL_QOS)
+"""The stamp of the newest odometry the recorder has written (not recorded itself): a
+lockstep simulator does not run further ahead of it than ``max_recorder_lag``."""
 
 TRIAL_TOPICS = (
     CLOCK, ODOMETRY, DISTURBANCE, WRENCH_COMMAND, REFERENCE, PATH, VELOCITY_SETPOINT,

@@ -23,10 +23,13 @@ from dataclasses import replace
 from functools import partial
 import importlib
 import signal
+import struct
 import sys
 import time
 from typing import Any
 
+from builtin_interfaces.msg import Time
+from larc_common import topics
 from larc_common.errors import UserError
 from larc_common.rclpy_adapters import declare_parameters, qos_profile
 from larc_common.topics import absolute_name, TopicSpec, TRIAL_TOPICS
@@ -44,7 +47,10 @@ from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Header
 
+PROGRESS_PERIOD_S = 0.05
+"""Steady period of the progress reports on ``auv/recorder/progress`` [s] (when changed)."""
 RECORD_DEPTH = 1000
 """History depth of the recording subscriptions: 10 s at 100 Hz of slack when the recorder
 falls behind a fast lockstep trial, where a depth of 10 would drop messages silently."""
@@ -100,6 +106,14 @@ class RecorderNode(Node):
                                                  clock=steady)
             self._connection_timer = self.create_timer(
                 CONNECTION_CHECK_PERIOD_S, self._on_connection_check, clock=steady)
+            # How far the recording got, for a lockstep simulator not to outrun it.
+            self._progress_pub = self.create_publisher(
+                Header, absolute_name(topics.RECORDER_PROGRESS, config.namespace),
+                qos_profile(topics.RECORDER_PROGRESS.qos))
+            self._odometry_ns: int | None = None
+            self._reported_ns: int | None = None
+            self._progress_timer = self.create_timer(PROGRESS_PERIOD_S, self._on_progress,
+                                                     clock=steady)
         except BaseException:
             self.recording.abort()
             raise
@@ -138,6 +152,15 @@ class RecorderNode(Node):
         # real time, and RECORD_DEPTH absorbs a lag of 10 s.
         if _received_before_stop(info):
             self.recording.write(spec, bytes(data), self.get_clock().now().nanoseconds)
+            if spec is topics.ODOMETRY:
+                self._odometry_ns = header_stamp_ns(data)
+
+    def _on_progress(self) -> None:
+        newest = self._odometry_ns
+        if newest is not None and newest != self._reported_ns:
+            self._reported_ns = newest
+            self._progress_pub.publish(Header(stamp=Time(sec=newest // 1_000_000_000,
+                                                         nanosec=newest % 1_000_000_000)))
 
     def _on_connection_check(self) -> None:
         line = self._watch.update({name: subscription.get_publisher_count()
@@ -145,6 +168,12 @@ class RecorderNode(Node):
         if line is not None:
             self.get_logger().info(line)
             self.destroy_timer(self._connection_timer)
+
+
+def header_stamp_ns(data: bytes | memoryview) -> int:
+    """Return the header stamp [ns] of a CDR message that starts with a std_msgs/Header."""
+    sec, nanosec = struct.unpack_from('<iI', data, 4)  # after the 4-byte encapsulation
+    return int(sec) * 1_000_000_000 + int(nanosec)
 
 
 _STOP_NS: list[int] = []

@@ -454,3 +454,11 @@ def test_a_refused_output_exits_1_with_one_line_and_touches_nothing(
         assert (bag / 'metadata.yaml').read_text(encoding='utf-8') == 'keep me\n'
     else:
         assert not list(tmp_path.iterdir())
+
+
+def test_the_progress_stamp_is_read_from_the_raw_odometry() -> None:
+    pytest.importorskip('rclpy', reason='the recorder node needs rclpy')
+    from larc_recording.recorder_node import header_stamp_ns
+
+    assert header_stamp_ns(_cdr_odometry(12.345)) == 12_345_000_000
+    assert header_stamp_ns(memoryview(_cdr_odometry(0.0))) == 0
