@@ -27,7 +27,6 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -184,10 +183,10 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
 
     It spins in the executor of :func:`make_executor`. SIGINT and SIGTERM end it with
     status 0: rclpy's handlers shut the context down, and a wait set the executor was
-    building at that instant fails with ``RCLError``, which is the same shutdown seen a
-    moment early. An error rclpy raises while taking a message (ros2/rclpy#848: "Unable to
-    convert call argument '0'", seen under load) ends the node: in the
-    SingleThreadedExecutor it is raised between the callback group's
+    building at that instant fails with ``RCLError``, or a message it was taking fails to
+    convert ("Unable to convert call argument '0'", ros2/rclpy#848): the same shutdown
+    seen a moment early. Raised while the context is still up, that take failure ends the
+    node: in the SingleThreadedExecutor it is raised between the callback group's
     ``beginning_execution`` and ``ending_execution``, which leaves the group held, and a
     node that spun on would never run a callback again. A
     :class:`~larc_common.errors.UserError` (a bad parameter, a broken input file) ends the
@@ -209,8 +208,8 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
             executor.shutdown(timeout_sec=0.0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except _rclpy.RCLError:
-        if rclpy.ok():
+    except RuntimeError:  # RCLError, and rclpy's take failing on a shut-down context
+        if rclpy.ok(context=None if node is None else node.context):
             raise
     except UserError as exc:
         failure = exc

@@ -105,6 +105,29 @@ def test_a_message_rclpy_fails_to_take_ends_the_node(monkeypatch) -> None:
 
 
 @pytest.mark.slow
+def test_a_take_that_fails_because_the_node_is_shutting_down_is_that_shutdown(
+        monkeypatch) -> None:
+    # What SIGINT did to a controller in the graph: rclpy's handler shut the context down,
+    # and the message being taken at that instant failed to convert (ros2/rclpy#848).
+    graph = pytest.importorskip('ros_graph_helpers')
+    executors = pytest.importorskip('rclpy.executors')
+    taken: list = []
+
+    def _take_subscription(self, sub):
+        taken.append(sub)
+        rclpy.shutdown()
+        raise RuntimeError("Unable to convert call argument '0' to Python object")
+
+    monkeypatch.setattr(executors.Executor, '_take_subscription', _take_subscription)
+    monkeypatch.setenv(adapters.EXECUTOR_VARIABLE, 'single')
+    with graph.claimed_domain(227) as domain:
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        adapters.run_node('take_test', _chatter([]))  # returns: exit status 0
+    assert len(taken) == 1
+
+
+@pytest.mark.slow
 def test_an_error_of_a_callback_ends_the_node(monkeypatch) -> None:
     graph = pytest.importorskip('ros_graph_helpers')
 
