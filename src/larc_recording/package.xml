@@ -18,6 +18,7 @@
   <!-- rosbags and mcap are pip-only (no rosdep key): see the README for the venv. -->
   <!-- larc_recorder: rclpy and the message packages of the trial topics it subscribes to. -->
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

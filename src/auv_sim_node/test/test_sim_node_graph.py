@@ -192,8 +192,10 @@ def test_without_tf2_msgs_the_node_says_once_that_tf_is_off(tmp_path: Path) -> N
 
 def test_lockstep_waits_for_the_recorder_and_names_it_when_it_stops(tmp_path: Path) -> None:
     with graph.RosGraph(tmp_path, domain=207) as ros:
+        # The start gate: t = 0 goes out once this probe listens and publishes commands.
         paced = graph.params_file(tmp_path, NODE_NAME, {
-            'lockstep': True, 'max_recorder_lag': 0.05, 'lockstep_timeout': 3.0})
+            'lockstep': True, 'max_recorder_lag': 0.05, 'lockstep_timeout': 3.0,
+            'start_after_subscribers': 1, 'start_after_command_publishers': 1})
         sim = ros.start('auv_sim_node', SIM_FILE, paced)
         command_pub = ros.publisher(topics.WRENCH_COMMAND, msgs.WrenchStamped)
         progress_pub = ros.publisher(topics.RECORDER_PROGRESS, msgs.Header)
