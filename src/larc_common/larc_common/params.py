@@ -47,7 +47,8 @@ class MissingParametersError(ParameterError):
         parts = []
         for source, names in self.missing.items():
             what = 'parameter' if len(names) == 1 else f'{len(names)} parameters'
-            parts.append(f'{source} lacks {what} without a default: {", ".join(names)}')
+            listed = ', '.join(names)  # not inside the braces: Python 3.12's flake8-quotes
+            parts.append(f'{source} lacks {what} without a default: {listed}')
         super().__init__('; '.join(parts) + "; these set the vehicle's route, time step, "
                          'actuator limits or coefficients, so nothing fills them in: set them '
                          "under the node's ros__parameters (config/ holds the seed vehicle's "

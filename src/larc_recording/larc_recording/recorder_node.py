@@ -146,10 +146,10 @@ class RecorderNode(Node):
             self._subscribe(spec)
 
     def _on_message(self, spec: TopicSpec, data: bytes, info: Any) -> None:
-        # One message per executor callback: rclpy's public API has no batched take. The
-        # executor's wait set costs about 0.5 ms a message, which caps the recorder near
-        # 1.5 kHz of messages on this machine; a lockstep trial offers about 1.4 kHz at 1.3x
-        # real time, and RECORD_DEPTH absorbs a lag of 10 s.
+        # One message per executor callback: rclpy's public API has no batched take, and
+        # raw subscriptions fail in the EventsExecutor. A lockstep stack can offer more than
+        # the recorder takes on a loaded machine: the progress reports keep the simulator
+        # within max_recorder_lag of it, well inside the 10 s that RECORD_DEPTH holds.
         if _received_before_stop(info):
             self.recording.write(spec, bytes(data), self.get_clock().now().nanoseconds)
             if spec is topics.ODOMETRY:
