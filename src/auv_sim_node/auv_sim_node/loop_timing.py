@@ -25,9 +25,11 @@ _PENDING_LIMIT = 1000  # unanswered stamps kept; older ones can no longer be ans
 @dataclass(frozen=True)
 class LoopTimingSummary:
     """
-    Latency percentiles [s] over the answered steps, and the late steps.
+    Latency percentiles [s] over the answered steps, the late steps, the odometry sent.
 
     ``latency_p50`` etc. are None when no command answered any odometry.
+    ``odometry_published`` counts the odometry messages that went out (a faulted one
+    withheld is not counted, a duplicate is twice): what a complete bag holds.
     """
 
     steps: int
@@ -36,6 +38,7 @@ class LoopTimingSummary:
     latency_p50: float | None
     latency_p99: float | None
     latency_max: float | None
+    odometry_published: int
 
     @property
     def late_fraction(self) -> float:
@@ -74,10 +77,12 @@ class LoopTiming:
         self._held_ns: int | None = None
         self.steps = 0
         self.late_steps = 0
+        self.odometry_published = 0
 
     def published(self, stamp_ns: int, wall: float) -> None:
         """Record that the odometry stamped ``stamp_ns`` went out at ``wall`` [s]."""
         self._published[stamp_ns] = wall
+        self.odometry_published += 1
         if len(self._published) > _PENDING_LIMIT:
             del self._published[next(iter(self._published))]  # the oldest (insertion order)
 
@@ -97,8 +102,9 @@ class LoopTiming:
     def summary(self) -> LoopTimingSummary:
         """Return the percentiles and counts so far."""
         if not self._latencies:
-            return LoopTimingSummary(self.steps, self.late_steps, 0, None, None, None)
+            return LoopTimingSummary(self.steps, self.late_steps, 0, None, None, None,
+                                     self.odometry_published)
         latencies = np.frombuffer(self._latencies, dtype=float)
         p50, p99 = np.percentile(latencies, [50.0, 99.0])
         return LoopTimingSummary(self.steps, self.late_steps, len(latencies), float(p50),
-                                 float(p99), float(latencies.max()))
+                                 float(p99), float(latencies.max()), self.odometry_published)

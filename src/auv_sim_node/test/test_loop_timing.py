@@ -53,6 +53,7 @@ def test_commands_for_odometry_never_published_or_long_gone_have_no_latency() ->
     timing.command(1499 * DT_NS, 15.0)
     summary = timing.summary()
     assert summary.answered == 1 and summary.latency_max == pytest.approx(0.01)
+    assert summary.odometry_published == 1500  # counted past the stamps kept for latency
 
 
 def test_a_loop_without_answers_says_so() -> None:
@@ -61,13 +62,15 @@ def test_a_loop_without_answers_says_so() -> None:
     timing.stepped(0)
     summary = timing.summary()
     assert summary.latency_p50 is None
+    assert summary.odometry_published == 1
     assert summary.line() == ('odometry-to-wrench latency: no command answered; late steps 1 '
                               'of 1 (100.00 %)')
 
 
 def test_the_report_round_trips_and_is_written_whole(tmp_path: Path) -> None:
     summary = LoopTimingSummary(steps=6000, late_steps=12, answered=5990, latency_p50=0.002,
-                                latency_p99=0.009, latency_max=0.03)
+                                latency_p99=0.009, latency_max=0.03,
+                                odometry_published=6001)
     path = tmp_path / 'timing.json'
     summary.write(path)
     assert LoopTimingSummary.read(path) == summary

@@ -6,10 +6,11 @@ wheels from the Python package registry have no launch or ros2cli): start the pr
 :func:`larc_bringup.stack.plan_stack`, each with its log in ``OUT/logs/<node>.log``; end
 the trial when the trajectory publisher reports the route complete; stop the simulator
 first, then the nodes with SIGINT (then SIGTERM, then SIGKILL) and the recorder last; name
-every process that failed; and check that the bag reaches the route's end. A recorder
-killed by a signal leaves a cut MCAP file in its staging directory: the complete chunks are
-recovered into the trial's bag path (:mod:`larc_recording.recover`), and the failed trial
-says what they hold. No ROS import: it only manages processes.
+every process that failed; and check that the bag holds every odometry message the
+simulator published (a recorder that lost one fails the trial). A recorder killed by a
+signal leaves a cut MCAP file in its staging directory: the complete chunks are recovered
+into the trial's bag path (:mod:`larc_recording.recover`), and the failed trial says what
+they hold. No ROS import: it only manages processes.
 How the graph starts, steps and stops, and what a step costs: doc/graph.md.
 """
 
@@ -37,6 +38,7 @@ from larc_bringup.stack import (
     plan_stack,
     StackSettings,
 )
+from larc_common import topics
 from larc_common.errors import UserError
 from larc_common.files import OutputExistsError
 from larc_recording.recover import BagRecoveryError, recover_bag
@@ -197,6 +199,38 @@ def recover_killed_recorder(bag: Path, signal_name: str, since: float) -> str:
     return f'{head}; {recovered.summary()}'
 
 
+def bag_message_count(bag: Path, topic: str) -> int:
+    """Return the count of ``topic`` (relative to /) in a bag's metadata; 0 if it is absent."""
+    name = topic if topic.startswith('/') else f'/{topic}'
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text(encoding='utf-8'))
+    for entry in info['rosbag2_bagfile_information']['topics_with_message_count']:
+        if entry['topic_metadata']['name'] == name:
+            return int(entry['message_count'])
+    return 0
+
+
+def check_odometry_recorded(bag: Path, published: int, logs: Path) -> None:
+    """
+    Raise unless the bag holds each of the ``published`` odometry messages.
+
+    DDS may drop a sample on a loaded machine and repair it later; a repair that never
+    came (its writer gone) or a recorder queue that overflowed would otherwise shorten
+    the trial without a word, and the learner would learn from a gap.
+
+    Raises
+    ------
+    GraphError
+        Naming both counts and the recorder's log.
+
+    """
+    recorded = bag_message_count(bag, topics.ODOMETRY.name)
+    if recorded != published:
+        raise GraphError(f'the bag at {bag} holds {recorded} of the {published} odometry '
+                         'messages the simulator published: the recorder lost '
+                         f'{published - recorded} (see {logs / "larc_recorder.log"}); fly '
+                         'the trial again')
+
+
 def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
               timeout: float | None = None) -> GraphResult:
     """
@@ -324,4 +358,6 @@ def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,
     if timing is None and not settings.vehicle:
         raise GraphError(f'the simulator wrote no timing report at {report}; see its log in '
                          f'{shown}')
+    if timing is not None:
+        check_odometry_recorded(out, timing.odometry_published, shown)
     return GraphResult(bag=out, logs=shown, wall_s=wall, cpu_s=cpu, timing=timing)

@@ -12,7 +12,9 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 import math
 import os
+import signal
 import sys
+import time
 from typing import Any
 
 from larc_common.errors import UserError
@@ -25,11 +27,13 @@ from larc_common.params import (
 from larc_common.topics import QosSpec
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 import rclpy
+from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 
 def descriptor(spec: ParamSpec) -> ParameterDescriptor:
@@ -176,47 +180,109 @@ def make_executor(node: Node) -> Executor:
     return EventsExecutor(context=node.context)
 
 
+ACK_WAIT_S = 2.0
+"""On its way out, the longest a node waits [s] for its readers to acknowledge what it
+published. A reliable sample that DDS still has to repair (a shared-memory port that was
+full on a loaded machine) is lost once its writer is destroyed: without the wait, a
+lagging recorder's bag could miss the trial's last messages. It stays inside the graph's
+5 s between SIGINT and SIGTERM."""
+
+
+class StopRequest:
+    """
+    SIGINT and SIGTERM as a request to stop, taken between callbacks.
+
+    rclpy 7.1 (Jazzy) would install handlers that shut the context down at once, which
+    destroys what DDS has not delivered yet and fails a message being taken. These only
+    note the signal; :func:`run_node` then finishes the callback, waits for its readers'
+    acknowledgements and shuts down itself. The previous handlers come back on exit.
+    """
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> StopRequest:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            self._previous[signum] = signal.signal(signum, self._note)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+    def _note(self, signum: int, frame: Any) -> None:
+        if self.signum is None:
+            self.signum = signum
+
+
+def await_acknowledgements(node: Node, limit_s: float) -> list[str]:
+    """
+    Wait at most ``limit_s`` [s] in all for every reader to acknowledge the node's samples.
+
+    Return the topics whose samples were not all acknowledged in time (best-effort
+    publishers have nothing to wait for). rclpy's ``Publisher.wait_for_all_acked``.
+    """
+    deadline = time.monotonic() + limit_s
+    late = []
+    for publisher in list(node.publishers):
+        left = max(0.0, deadline - time.monotonic())
+        if not publisher.wait_for_all_acked(Duration(nanoseconds=round(left * 1e9))):
+            late.append(publisher.topic_name)
+    return late
+
+
 def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None = None,
              until: Callable[[Any], bool] | None = None) -> None:
     """
-    Run a node the Jazzy way until shutdown (or until ``until(node)`` holds).
+    Run a node the Jazzy way until a stop signal (or until ``until(node)`` holds).
 
-    It spins in the executor of :func:`make_executor`. SIGINT and SIGTERM end it with
-    status 0: rclpy's handlers shut the context down, and a wait set the executor was
-    building at that instant fails with ``RCLError``, or a message it was taking fails to
-    convert ("Unable to convert call argument '0'", ros2/rclpy#848): the same shutdown
-    seen a moment early. Raised while the context is still up, that take failure ends the
-    node: in the SingleThreadedExecutor it is raised between the callback group's
+    It spins in the executor of :func:`make_executor`. SIGINT and SIGTERM (a
+    :class:`StopRequest`) end it with status 0 once the callback running has returned and
+    its readers have acknowledged what it published (:data:`ACK_WAIT_S`; a warning names
+    the topics they did not). A message that fails to take while the context is up ("Unable
+    to convert call argument '0'", ros2/rclpy#848) ends the node: in the
+    SingleThreadedExecutor it is raised between the callback group's
     ``beginning_execution`` and ``ending_execution``, which leaves the group held, and a
-    node that spun on would never run a callback again. A
-    :class:`~larc_common.errors.UserError` (a bad parameter, a broken input file) ends the
-    process with a one-line message and exit status 1 instead of a traceback.
+    node that spun on would never run a callback again; once something else shut the
+    context down, it is that shutdown. A :class:`~larc_common.errors.UserError` (a bad
+    parameter, a broken input file) ends the process with a one-line message and exit
+    status 1 instead of a traceback.
     """
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     failure: Exception | None = None
-    try:
-        node = make_node()
-        # One executor for the whole run: rclpy.spin_once would add and remove the node
-        # on the global executor at every call.
-        executor = make_executor(node)
-        executor.add_node(node)
+    with StopRequest() as stop:
         try:
-            while rclpy.ok() and (until is None or not until(node)):
-                executor.spin_once(timeout_sec=0.1)
+            node = make_node()
+            # One executor for the whole run: rclpy.spin_once would add and remove the node
+            # on the global executor at every call.
+            executor = make_executor(node)
+            executor.add_node(node)
+            try:
+                while (rclpy.ok() and stop.signum is None
+                       and (until is None or not until(node))):
+                    executor.spin_once(timeout_sec=0.1)
+            finally:
+                executor.shutdown(timeout_sec=0.0)
+            if rclpy.ok(context=node.context):
+                late = await_acknowledgements(node, ACK_WAIT_S)
+                if late:
+                    node.get_logger().warning(
+                        f'readers did not acknowledge within {ACK_WAIT_S:g} s what was '
+                        'published on ' + ', '.join(late) + ': a reader that stopped or '
+                        'fell behind (the recorder) may lack their last messages')
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        except RuntimeError:  # RCLError, and rclpy's take failing on a shut-down context
+            if rclpy.ok(context=None if node is None else node.context):
+                raise
+        except UserError as exc:
+            failure = exc
         finally:
-            executor.shutdown(timeout_sec=0.0)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:  # RCLError, and rclpy's take failing on a shut-down context
-        if rclpy.ok(context=None if node is None else node.context):
-            raise
-    except UserError as exc:
-        failure = exc
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
     if failure is not None:
         print(f'{name}: {failure}', file=sys.stderr)
         sys.exit(1)

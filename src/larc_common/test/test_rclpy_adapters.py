@@ -1,4 +1,10 @@
-"""Declaring a schema on an rclpy node: what was given, what took its default, what is missing."""
+"""The rclpy glue: declaring a schema on a node, its executor, how run_node stops a node."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
 
 from larc_common.errors import UserError
 from larc_common.params import MissingParametersError, ParamSpec, required
@@ -167,3 +173,87 @@ def test_an_unknown_executor_is_refused_naming_the_choices(context, monkeypatch)
             adapters.make_executor(node)
     finally:
         node.destroy_node()
+
+
+_FROZEN_READER = """
+import rclpy
+from rclpy.node import Node
+from std_msgs.msg import String
+rclpy.init()
+node = Node('ack_reader')
+node.create_subscription(String, 'ack_test', lambda msg: None, 10)
+print('ready', flush=True)
+rclpy.spin(node)
+"""
+
+
+@pytest.mark.slow
+def test_a_node_waits_for_its_readers_to_acknowledge_and_names_the_topics_they_did_not(
+        monkeypatch) -> None:
+    # A reader that cannot acknowledge (a stopped process: as a recorder that fell behind)
+    # holds the wait to its limit, and its topic is named; once it runs, the wait ends.
+    graph = pytest.importorskip('ros_graph_helpers')
+    string = pytest.importorskip('std_msgs.msg').String
+    with graph.claimed_domain(228) as domain:
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        reader = subprocess.Popen([sys.executable, '-c', _FROZEN_READER],
+                                  stdout=subprocess.PIPE, text=True)
+        context = rclpy.Context()
+        rclpy.init(context=context)
+        node = Node('ack_writer', context=context)
+        try:
+            assert reader.stdout is not None and reader.stdout.readline() == 'ready\n'
+            publisher = node.create_publisher(string, 'ack_test', 10)
+            deadline = time.monotonic() + 20.0
+            while publisher.get_subscription_count() < 1:
+                assert time.monotonic() < deadline, 'the reader never matched'
+                time.sleep(0.05)
+            assert adapters.await_acknowledgements(node, 5.0) == []  # nothing sent yet
+            os.kill(reader.pid, signal.SIGSTOP)
+            for k in range(5):
+                publisher.publish(string(data=str(k)))
+            began = time.monotonic()
+            assert adapters.await_acknowledgements(node, 0.5) == ['/ack_test']
+            assert time.monotonic() - began >= 0.45
+            os.kill(reader.pid, signal.SIGCONT)
+            assert adapters.await_acknowledgements(node, 10.0) == []
+        finally:
+            reader.kill()  # SIGKILL works on a stopped process too
+            reader.wait(timeout=10)
+            if reader.stdout is not None:
+                reader.stdout.close()
+            node.destroy_node()
+            rclpy.shutdown(context=context)
+
+
+@pytest.mark.slow
+def test_a_stop_signal_is_taken_between_callbacks_with_the_context_still_up(
+        monkeypatch) -> None:
+    # rclpy's own handler would shut the context down at the signal: no acknowledgement
+    # could then be awaited, and a message being taken would fail (ros2/rclpy#848).
+    graph = pytest.importorskip('ros_graph_helpers')
+    seen: list = []
+
+    def await_acknowledgements(node, limit_s):
+        seen.append(('acks', rclpy.ok(context=node.context), limit_s))
+        return []
+
+    def make():
+        node = Node('stop_test')
+
+        def tick() -> None:
+            os.kill(os.getpid(), signal.SIGINT)
+            seen.append('callback went on after the signal')
+        node.create_timer(0.01, tick)
+        return node
+
+    monkeypatch.setattr(adapters, 'await_acknowledgements', await_acknowledgements)
+    before = signal.getsignal(signal.SIGINT)
+    with graph.claimed_domain(228) as domain:
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        adapters.run_node('stop_test', make)  # returns: exit status 0
+    assert seen == ['callback went on after the signal', ('acks', True, adapters.ACK_WAIT_S)]
+    assert signal.getsignal(signal.SIGINT) is before
+    assert not rclpy.ok()
