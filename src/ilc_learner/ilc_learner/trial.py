@@ -9,6 +9,7 @@ embedded runner's); the feedforward when recorded. The pairing rules and why are
 from __future__ import annotations
 
 from bisect import bisect_right
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 from pathlib import Path
@@ -228,13 +229,54 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
             AssertionError, EOFError, OSError) as exc:
         raise BagError(f'{path} is corrupt or truncated ({type(exc).__name__}: {exc})') \
             from exc
-    if len(odometry) < 2 or not references:
-        raise BagError(f'{path} holds {len(odometry)} odometry and {len(references)} '
+    return trial_from_messages(odometry, references, feedforward, source=str(path),
+                               odometry_topic=odom_topic, max_reference_age=max_reference_age,
+                               max_gap=max_gap, duration=duration)
+
+
+def trial_from_messages(odometry: Sequence[tuple[int, VehicleState | None]],
+                        reference_samples: Sequence[tuple[int, ReferenceSample]],
+                        feedforward: Sequence[tuple[int, tuple[float, ...]]], *, source: str,
+                        odometry_topic: str = topics.ODOMETRY.name,
+                        max_reference_age: float = 0.2, max_gap: float = 0.5,
+                        duration: float | None = None) -> Trial:
+    """
+    Pair a trial's decoded messages by :func:`read_trial`'s rules and return the trial.
+
+    :func:`read_trial` calls it on what it decodes from a bag; the embedded runner on the
+    same messages kept in memory (``run_trial(..., collect=True)``), so both trials are one
+    computation and equal bit for bit.
+
+    Parameters
+    ----------
+    odometry
+        ``(header stamp [ns], state)`` of every ``auv/odometry`` message in recording order;
+        None for a message holding NaN or inf.
+    reference_samples
+        ``(header stamp [ns], sample)`` of every ``auv/reference`` message; the sample's
+        ``t`` is its trial time [s].
+    feedforward
+        ``(header stamp [ns], eta_ILC [m])`` of every ``auv/guidance/feedforward`` message.
+    source
+        What the messages came from (a bag path), for the trial and its errors.
+    odometry_topic
+        The odometry's topic, for the errors.
+    max_reference_age, max_gap, duration
+        As for :func:`read_trial` [s].
+
+    Raises
+    ------
+    BagError
+        As :func:`read_trial`, for the messages rather than the bag.
+
+    """
+    if len(odometry) < 2 or not reference_samples:
+        raise BagError(f'{source} holds {len(odometry)} odometry and {len(reference_samples)} '
                        'reference messages; a trial needs both throughout')
     # Out of order or twice: sorting by header stamp is stable and the dict keeps the last
     # value of a key, so one message per stamp, the last recorded.
     odometry = list(dict(sorted(odometry, key=lambda item: item[0])).items())
-    references.sort(key=lambda item: item[0])
+    references = sorted(reference_samples, key=lambda item: item[0])
     origin = references[0][0]
 
     def since_origin(stamp: int) -> float:
@@ -257,7 +299,7 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
             if reference is None or duration is None or reference.t > duration:
                 continue
         if state is None:
-            raise BagError(f'{path}: {odom_topic} holds NaN or inf in the message stamped '
+            raise BagError(f'{source}: {odometry_topic} holds NaN or inf in the message stamped '
                            f'{_ros_time(stamp)} ({since_origin(stamp):.2f} s after the first '
                            f'{topics.REFERENCE.name}), inside the trial; the trial cannot be '
                            'learned from: fix the odometry the driver publishes and fly the '
@@ -270,7 +312,7 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
         rows.append((reference.t, *state.eta[:3], *reference.position, *error, theta_e,
                      psi_e, since_origin(stamp)))
     if len(rows) < 2:
-        raise BagError(f'{path}: no odometry message has a reference within '
+        raise BagError(f'{source}: no odometry message has a reference within '
                        f'{max_reference_age} s; were both recorded in the same run?')
     table = np.array(rows)
     gaps = np.diff(table[:, 12])
@@ -280,11 +322,11 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
         missing = sum(1 for stamp in unpaired if begin < stamp < end)
         cause = (f'{missing} odometry messages there have no {topics.REFERENCE.name} within '
                  f'{max_reference_age} s' if missing else 'no odometry was recorded there')
-        raise BagError(f'{path} has a {gaps[at]:.2f} s gap in the paired odometry at trial '
+        raise BagError(f'{source} has a {gaps[at]:.2f} s gap in the paired odometry at trial '
                        f'time {table[at, 0]:.2f} s (limit {max_gap} s; {cause}), up to '
                        f'{table[at + 1, 0]:.2f} s; the trial cannot be learned from')
     if np.any(np.diff(table[:, 0]) <= 0.0):
-        raise BagError(f'{path}: the trial time of the reference does not increase; the bag '
+        raise BagError(f'{source}: the trial time of the reference does not increase; the bag '
                        'mixes several trials')
     ff = np.zeros((table.shape[0], 3))
     if feedforward:
@@ -295,4 +337,4 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
             ff[:, k] = np.interp(table[:, 12], ff_t, ff_v[:, k])
     return Trial(t=table[:, 0], position=table[:, 1:4], reference_position=table[:, 4:7],
                  path_error=table[:, 7:10], attitude_error=table[:, 10:12], feedforward=ff,
-                 has_feedforward=bool(feedforward), source=str(path))
+                 has_feedforward=bool(feedforward), source=source)
