@@ -22,6 +22,7 @@ from larc_common.params import (
     ParameterError,
     ParamSpec,
     ParamValue,
+    resolve_parameters,
 )
 from larc_dynamics_ctrl.config import CONTROLLER_TYPES, ControllerConfig
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
@@ -54,7 +55,8 @@ class TrialSettings:
         ``controller_type`` of ``controller_config`` (``arc`` by default), so a command line
         overrides the file only when the user asks it to.
     profile
-        ILC feedforward profile, or None.
+        ILC feedforward profile: a profile file, a profile in memory (a campaign passing
+        each learned profile to the next trial without a file), or None.
     bag
         Bag directory to write, or None to record nothing.
     storage
@@ -71,6 +73,11 @@ class TrialSettings:
     sim_overrides
         Simulator parameters of this trial over ``sim_config`` (the odometry faults of the
         command line), by name.
+    guidance_overrides
+        Route, gain and rate parameters of this trial over ``guidance_config``, by name
+        (``trajectory.cage_radius``, ``gains.k_x``, ``rate``), for both the trajectory
+        publisher and guidance: the trial flies, and its route identity names, the route an
+        edited file would describe (a campaign's drawn cage).
     command_delay_steps, actuator_time_constant
         Loop latency of the simulated vehicle: the command acts this many whole steps late
         [steps], through a first-order actuator lag [s]; None keeps the simulator file's.
@@ -81,13 +88,14 @@ class TrialSettings:
     guidance_config: Path
     controller_config: Path
     controller_type: str | None = None
-    profile: Path | None = None
+    profile: Path | FeedforwardProfile | None = None
     bag: Path | None = None
     storage: str = 'mcap'
     compression: str = 'none'
     overwrite: bool = False
     model_error: float = 0.0
     sim_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
+    guidance_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
     command_delay_steps: int | None = None
     actuator_time_constant: float | None = None
 
@@ -126,12 +134,12 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     Raises
     ------
     larc_common.params.ParameterError
-        For an unknown controller type, a bad parameter file, guidance and publisher
-        sections on different routes, a reference rate other than ``1 / dt``, or a model
-        error the controller's bounds do not allow, or odometry delayed by the
-        controller's ``stale_timeout`` or more.
+        For an unknown controller type, a bad parameter file, an unknown or bad override,
+        guidance and publisher sections on different routes, a reference rate other than
+        ``1 / dt``, a model error the controller's bounds do not allow, or odometry delayed
+        by the controller's ``stale_timeout`` or more.
     larc_guidance.profile.ProfileError
-        For an unreadable profile.
+        For an unreadable profile file.
 
     """
     if settings.controller_type is not None and settings.controller_type not in \
@@ -144,10 +152,20 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
         (GUIDANCE_SCHEMA, settings.guidance_config, GUIDANCE_NODE),
         (CONTROLLER_SCHEMA, settings.controller_config, CONTROLLER_NODE))
     specs = {spec.name: spec for spec in SIM_SCHEMA}
+    unknown = sorted(set(settings.sim_overrides) - set(specs))
+    if unknown:
+        named = ', '.join(unknown)
+        raise ParameterError(f'sim_overrides names {named}, not parameters of {SIM_NODE}; '
+                             f'use the names of {settings.sim_config}, such as faults.drop')
     sim = SimConfig.from_values({
         **sim_values, **{name: specs[name].check(value, source='the command line')
                          for name, value in settings.sim_overrides.items()},
         **latency_overrides(settings.command_delay_steps, settings.actuator_time_constant)})
+    overrides = checked_guidance_overrides(settings.guidance_overrides)
+    publisher_values = overridden(PUBLISHER_SCHEMA, publisher_values, overrides,
+                                  source=f'{settings.guidance_config} with guidance_overrides')
+    guidance_values = overridden(GUIDANCE_SCHEMA, guidance_values, overrides,
+                                 source=f'{settings.guidance_config} with guidance_overrides')
     trajectory = build_trajectory(publisher_values)
     if build_trajectory(guidance_values).trajectory_id != trajectory.trajectory_id:
         raise ParameterError('the trajectory publisher and guidance sections describe '
@@ -157,7 +175,9 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     if not math.isclose(1.0 / rate, sim.dt, rel_tol=1e-9):
         raise ParameterError(f'the lockstep runner needs the reference rate ({rate} Hz) to '
                              f'match the simulator step dt = {sim.dt} s')
-    profile = load_profile(settings.profile) if settings.profile is not None else None
+    profile = settings.profile
+    if isinstance(profile, Path):
+        profile = load_profile(profile)
     configured = configured_controller_type(controller_values, settings.controller_config)
     controller = ControllerConfig.from_values({
         **controller_values, **model_error_overrides(controller_values, settings.model_error),
@@ -170,6 +190,69 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
             'odometry that far back for a simulator restart and resets; delay fewer steps')
     return TrialInputs(sim=sim, trajectory=trajectory, gains=build_gains(guidance_values),
                        profile=profile, controller=controller)
+
+
+def checked_guidance_overrides(overrides: Mapping[str, ParamValue]) -> dict[str, ParamValue]:
+    """
+    Return ``TrialSettings.guidance_overrides``, each value checked by its parameter's spec.
+
+    Only what the embedded runner flies can be overridden: the route (``trajectory.*``), the
+    gains (``gains.*``) and the reference ``rate``. The other parameters of the guidance file
+    configure the ROS nodes (start gates, ``max_reference_age``, the ``profile`` file), which
+    the runner does not run, so overriding them would change nothing.
+
+    Raises
+    ------
+    larc_common.params.ParameterError
+        Naming an unknown parameter, one the runner does not fly, or a value of the wrong
+        type or out of range.
+
+    """
+    specs = {spec.name: spec for spec in (*PUBLISHER_SCHEMA, *GUIDANCE_SCHEMA)}
+    checked: dict[str, ParamValue] = {}
+    for name, value in overrides.items():
+        spec = specs.get(name)
+        if spec is None:
+            raise ParameterError(f'guidance_overrides names {name!r}, not a parameter of the '
+                                 'trajectory publisher or guidance; use a name of the guidance '
+                                 'file, such as trajectory.cage_radius')
+        if not (name.startswith(('trajectory.', 'gains.')) or name == 'rate'):
+            raise ParameterError(f'guidance_overrides sets {name}, which only configures the ROS '
+                                 'node: the embedded runner flies trajectory.*, gains.* and rate '
+                                 '(a profile is TrialSettings.profile)')
+        checked[name] = spec.check(value, source='guidance_overrides')
+    return checked
+
+
+def overridden(schema: Iterable[ParamSpec], values: Mapping[str, ParamValue],
+               overrides: Mapping[str, ParamValue], *, source: str) -> dict[str, ParamValue]:
+    """
+    Return a node's ``values`` with those of ``overrides`` its ``schema`` declares.
+
+    The result is resolved again, so a parameter an override makes needed (the waypoints file
+    of ``trajectory.kind: waypoints``) must be set.
+
+    Raises
+    ------
+    larc_common.params.MissingParametersError
+        Naming, under ``source``, a parameter the overrides make needed and nothing sets.
+
+    """
+    schema = tuple(schema)
+    declared = {spec.name for spec in schema}
+    mine = {name: value for name, value in overrides.items() if name in declared}
+    if not mine:
+        return dict(values)
+    return resolve_parameters(schema, {**values, **mine}, source=source)
+
+
+def describe_profile(profile: Path | FeedforwardProfile) -> str:
+    """Return how errors name a trial's profile: its file, or the iteration it holds."""
+    if isinstance(profile, FeedforwardProfile):
+        learned_from = profile.metadata.source_bag or 'an unnamed trial'
+        return (f'the in-memory profile of iteration {profile.metadata.iteration} (learned '
+                f'from {learned_from})')
+    return str(profile)
 
 
 def load_all_parameters(*files: tuple[Iterable[ParamSpec], Path, str]
