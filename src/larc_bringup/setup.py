@@ -29,6 +29,7 @@ setup(
             'larc_trial = larc_bringup.cli:trial_main',
             'larc_campaign = larc_bringup.cli:campaign_main',
             'larc_compare = larc_bringup.cli:compare_main',
+            'larc_montecarlo = larc_bringup.montecarlo_cli:main',
         ],
     },
 )

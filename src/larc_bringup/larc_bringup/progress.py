@@ -67,3 +67,45 @@ class TrialProgress:
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
                  tb: TracebackType | None) -> None:
         self.close()
+
+
+class CampaignProgress:
+    """
+    A campaign's progress: one line in place on a terminal, one line per trial in a log.
+
+    Parameters
+    ----------
+    stream
+        The terminal (or pipe) for the line in place; where it is not a terminal, one line
+        per completed trial is printed there instead.
+    log
+        A text file receiving one line per completed trial, or None.
+
+    """
+
+    def __init__(self, stream: TextIO, log: TextIO | None = None) -> None:
+        self.stream = stream
+        self.log = log
+        self.in_place = stream.isatty()
+        self._shown = 0
+
+    def trial(self, line: str, done: int, total: int, elapsed: float, failed: int) -> None:
+        """Report a completed trial: its own ``line``, and the campaign's count so far."""
+        if self.log is not None:
+            print(line, file=self.log, flush=True)
+        left = elapsed / done * (total - done)
+        status = (f'  {done}/{total} trials, {failed} with failed flights, {elapsed:.0f} s, '
+                  f'about {left:.0f} s left')
+        if self.in_place:
+            self.stream.write('\r' + status.ljust(self._shown))
+            self.stream.flush()
+            self._shown = len(status)
+        else:
+            print(line, file=self.stream, flush=True)
+
+    def close(self) -> None:
+        """Clear the line in place."""
+        if self._shown:
+            self.stream.write('\r' + ' ' * self._shown + '\r')
+            self.stream.flush()
+            self._shown = 0
