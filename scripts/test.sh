@@ -70,7 +70,10 @@ if [[ -z "$python312" ]]; then
 else
   ./scripts/setup.sh --venv "$root/.venv-compat" --requirements requirements/compat.txt \
     --python "$python312"
-  "$root/.venv-compat/bin/python" -m pytest -q -p no:cacheprovider --run-slow "$@"
+  # What depends on library versions; the graph runner's process handling is the same
+  # code on either (the orchestration marker, pyproject.toml).
+  "$root/.venv-compat/bin/python" -m pytest -q -p no:cacheprovider --run-slow \
+    -m 'not orchestration' "$@"
 fi
 echo
 echo 'All checks passed.'

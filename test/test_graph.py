@@ -91,6 +91,7 @@ def test_graph_trial_flies_the_embedded_runners_loop(short_configs, tmp_path):
     assert (tmp_path / 'k1.profile.csv').stat().st_size > 0
 
 
+@pytest.mark.orchestration
 def test_a_real_time_trial_reports_its_latency_and_late_steps(short_configs, tmp_path):
     """On the wall clock, as a vehicle runs, steps that used an older command are counted."""
     config = tmp_path / 'config'
@@ -116,6 +117,7 @@ def test_a_real_time_trial_reports_its_latency_and_late_steps(short_configs, tmp
     assert f"{timing['steps']} steps: odometry-to-wrench latency p50" in log
 
 
+@pytest.mark.orchestration
 def test_graph_flies_the_command_delay_and_the_actuator_lag_as_embedded(short_configs,
                                                                         tmp_path):
     """The latency options reach the simulator node: the same trajectory, bit for bit."""
@@ -164,6 +166,7 @@ def test_bad_input_is_refused_before_any_node_starts(short_configs, tmp_path):
     assert not bag.exists()
 
 
+@pytest.mark.orchestration
 def test_a_node_that_dies_is_named_with_its_status_and_log(short_configs, tmp_path):
     bag = tmp_path / 'died'
     trial = subprocess.Popen(
@@ -219,6 +222,7 @@ def _vehicle_route(short_configs, tmp_path) -> Path:
     return config
 
 
+@pytest.mark.orchestration
 def test_vehicle_trial_with_the_simulator_as_stand_in_driver(short_configs, tmp_path):
     config = _vehicle_route(short_configs, tmp_path)
     driver_params = tmp_path / 'driver.yaml'
@@ -248,6 +252,7 @@ def test_vehicle_trial_with_the_simulator_as_stand_in_driver(short_configs, tmp_
         driver.wait(timeout=10)
 
 
+@pytest.mark.orchestration
 def test_vehicle_trial_without_a_driver_says_so(short_configs, tmp_path):
     config = _vehicle_route(short_configs, tmp_path)
     bag = tmp_path / 'nodriver'
@@ -260,6 +265,7 @@ def test_vehicle_trial_without_a_driver_says_so(short_configs, tmp_path):
     assert 'no auv/odometry within 2 s' in last
 
 
+@pytest.mark.orchestration
 def test_compare_in_the_graph_flies_the_model_error_as_embedded(short_configs, tmp_path,
                                                                  monkeypatch):
     """RC, which the 30 % model error hurts most, gives the embedded runner's Table 3 row."""
@@ -277,6 +283,7 @@ def test_compare_in_the_graph_flies_the_model_error_as_embedded(short_configs, t
                                                              rel=0.02)
 
 
+@pytest.mark.orchestration
 def test_a_recorder_killed_mid_trial_leaves_its_complete_chunks_in_the_bag(short_configs,
                                                                          tmp_path):
     from larc_recording.bag import jazzy_typestore

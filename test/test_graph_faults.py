@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 from test_odometry_faults import recorded
 
-pytestmark = pytest.mark.slow  # whole trials over DDS: tens of seconds each
+# Whole trials over DDS: tens of seconds each.
+pytestmark = [pytest.mark.slow, pytest.mark.orchestration]
 
 pytest.importorskip('rclpy', reason='the node graph needs rclpy: run scripts/setup.sh')
 
