@@ -14,13 +14,15 @@ The ranges (:class:`DrawRanges`, defaults from issue 12) and the choices behind 
   controller's "known model" (seed eq. (9)), measured on a vehicle rather than identified.
 - Disturbance of seed eq. (23): each term's amplitude times a uniform factor in
   [0.5, 1.5], each phase uniform in [0, 2 pi); frequencies and onset as configured.
-- Odometry noise, white and Gaussian per step, at the levels of a DVL-aided INS with an
-  acoustic position fix in a cage: position 0.01-0.05 m, pitch and yaw 0.1-0.5 deg, DVL
-  velocity 2-10 mm/s, gyro rates 1-5 mrad/s (each level uniform in its range). The levels
-  are the trial's; each flight gets a fresh realisation (:func:`flight_noise_seed`), as
-  each run of a real inspection does, while the disturbance repeats from run to run (the
-  premise of learning, and the seed's). Identical noise in every iteration would let the
-  learner learn the noise.
+- Odometry noise, white and Gaussian per step, at the short-term levels of an INS aided by
+  a DVL (and an acoustic fix in the cage), from fibre-optic to MEMS grade: position
+  5-20 mm, pitch and yaw 0.02-0.2 deg (FOG units state 0.01-0.05 deg, MEMS units about
+  0.05-0.2 deg of heading), DVL velocity 1-5 mm/s (0.1-0.3 % of 1.3 m/s plus 1 mm/s), gyro
+  rates 0.5-2 mrad/s; each level uniform in its range. The INS's drift is not white and is
+  not modelled. The levels are the trial's; each flight gets a fresh realisation
+  (:func:`flight_noise_seed`), as each run of a real inspection does, while the
+  disturbance repeats from run to run (the premise of learning, and the seed's): identical
+  noise in every iteration would let the learner learn the noise.
 - Loop latency: a command delay of 0, 1 or 2 whole steps (equally likely) and an actuator
   time constant uniform in [0, 0.1] s.
 - Initial offset up to 0.5 m: uniform in the lower half of a 0.5 m ball around the route's
@@ -79,10 +81,10 @@ class DrawRanges:
 
     coefficient_spread: float = 0.3
     amplitude_scale: tuple[float, float] = (0.5, 1.5)
-    position_std: tuple[float, float] = (0.01, 0.05)
-    attitude_std: tuple[float, float] = (math.radians(0.1), math.radians(0.5))
-    linear_velocity_std: tuple[float, float] = (0.002, 0.01)
-    angular_velocity_std: tuple[float, float] = (0.001, 0.005)
+    position_std: tuple[float, float] = (0.005, 0.02)
+    attitude_std: tuple[float, float] = (math.radians(0.02), math.radians(0.2))
+    linear_velocity_std: tuple[float, float] = (0.001, 0.005)
+    angular_velocity_std: tuple[float, float] = (0.0005, 0.002)
     command_delay_steps: int = 2
     actuator_time_constant: tuple[float, float] = (0.0, 0.1)
     initial_offset: float = 0.5

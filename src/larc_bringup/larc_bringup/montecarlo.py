@@ -30,7 +30,7 @@ from auv_sim_node.plant import PlantError
 from ilc_learner.learning import learn_from_trial
 from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import Trial
-from ilc_learner.update import DEFAULT_GAIN, DEFAULT_LEAD_S, QFilter
+from ilc_learner.update import DEFAULT_LEAD_S, QFilter
 from larc_bringup.draws import (
     BaseScenario,
     check_envelope,
@@ -54,6 +54,16 @@ import yaml
 
 CONTROLLERS = ('larc', 'arc', 'rc', 'pid')
 """What a campaign can fly; LARC needs ARC (k = 0 is the trial it first learns from)."""
+LEARNING_GAIN = 1.0
+"""``L_s`` of the campaigns: the largest gain that overshoots no error component the loop
+answers one to one. Guidance adds the feedforward to the path error, so on any route a slow
+offset comes back as the same error (gain 1 at DC, whatever the speed or curvature); with
+the phase lead aligning the disturbance band, the loop there answers with a gain ``g`` in
+(0, 1], and one iteration leaves ``|1 - L_s g|`` of each repeatable component: 0 at DC and
+at most ``1 - g`` elsewhere for ``L_s`` = 1, against ``1 - 0.7 g`` for the seed
+reproduction's 0.7 (``ilc_learner.update.DEFAULT_GAIN``, kept there for Table 3). Above 1,
+slow components overshoot and alternate from run to run, and noise is amplified.
+Measured across drawn vehicles, seas, sensors, latencies and cages: doc/montecarlo.md."""
 SATURATED_FRACTION = 0.95
 """An actuator saturated in at least this fraction of a flight's steps: "saturated
 throughout", the flight is reported failed (its error measures the limit, not the law)."""
@@ -93,7 +103,7 @@ class CampaignSpec:
     controllers: tuple[str, ...] = CONTROLLERS
     window_start: float = 100.0
     ranges: DrawRanges = field(default_factory=DrawRanges)
-    gain: float = DEFAULT_GAIN
+    gain: float = LEARNING_GAIN
     lead: float = DEFAULT_LEAD_S
     q_filter: str = 'unity'
     bags: Path | None = None

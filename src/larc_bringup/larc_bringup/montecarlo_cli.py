@@ -10,12 +10,14 @@ import sys
 import time
 from typing import Any
 
+from ilc_learner.update import DEFAULT_LEAD_S
 from larc_bringup.cli import repository_config
 from larc_bringup.executors import campaign_executor
 from larc_bringup.montecarlo import (
     CampaignSpec,
     check_campaign,
     CONTROLLERS,
+    LEARNING_GAIN,
     run_campaign,
     summarize,
 )
@@ -54,6 +56,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--window-start', type=float, default=100.0, metavar='T0',
                         help="metrics window from T0 to the route's end [s] (the seed: "
                              'the disturbance onset)')
+    parser.add_argument('--gain', type=float, default=LEARNING_GAIN,
+                        help='learning gain L_s (see larc_bringup.montecarlo.LEARNING_GAIN; '
+                             'compare.sh learns with 0.7)')
+    parser.add_argument('--lead', type=float, default=DEFAULT_LEAD_S, metavar='S',
+                        help='phase lead of the learning function [s]')
     parser.add_argument('--bags', action='store_true',
                         help="keep every flight's bag and profile under DIR/bags "
                              '(about 120 MB per 600 s flight)')
@@ -86,6 +93,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f'--workers must be at least 1, got {args.workers}')
     if not (math.isfinite(args.window_start) and args.window_start >= 0.0):
         parser.error(f'--window-start must be a time >= 0 s, got {args.window_start:g}')
+    if not 0.0 < args.gain <= 2.0:
+        parser.error(f'--gain must be in (0, 2], got {args.gain:g}')
+    if not (math.isfinite(args.lead) and 0.0 <= args.lead <= 5.0):
+        parser.error(f'--lead must be a time in 0-5 s, got {args.lead:g}')
     if not 0 <= args.seed < 2**32:
         parser.error(f'--seed must be in [0, 2^32), got {args.seed}')
     chosen = tuple(name.strip().lower() for name in args.controllers.split(',')
@@ -95,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     out: Path = args.out
     spec = CampaignSpec(config_dir=args.config_dir.resolve(), seed=args.seed,
                         iterations=args.iterations, controllers=chosen,
-                        window_start=args.window_start,
+                        window_start=args.window_start, gain=args.gain, lead=args.lead,
                         bags=(out / 'bags').resolve() if args.bags else None)
     start = time.perf_counter()
     try:
