@@ -224,11 +224,11 @@ def check_odometry_recorded(bag: Path, published: int, logs: Path) -> None:
 
     """
     recorded = bag_message_count(bag, topics.ODOMETRY.name)
+    log = logs / 'larc_recorder.log'
     if recorded != published:
         raise GraphError(f'the bag at {bag} holds {recorded} of the {published} odometry '
                          'messages the simulator published: the recorder lost '
-                         f'{published - recorded} (see {logs / "larc_recorder.log"}); fly '
-                         'the trial again')
+                         f'{published - recorded} (see {log}); fly the trial again')
 
 
 def run_graph(settings: StackSettings, *, say: Callable[[str], None] = print,

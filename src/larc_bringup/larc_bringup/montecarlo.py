@@ -119,7 +119,7 @@ class CampaignSpec:
 
     @property
     def flies(self) -> tuple[str, ...]:
-        """The controllers flown, in flight order (LARC implies ARC)."""
+        """Return the controllers flown, in flight order (LARC implies ARC)."""
         chosen = set(self.controllers) | ({'arc'} if 'larc' in self.controllers else set())
         return tuple(name for name in ('arc', 'larc', 'rc', 'pid') if name in chosen)
 
@@ -195,8 +195,9 @@ def _score(result: TrialResult, window: tuple[float, float]) -> dict[str, float]
     worst = max(result.saturated_steps)
     if worst >= SATURATED_FRACTION * steps:
         channel = ('surge', 'pitch', 'yaw')[result.saturated_steps.index(worst)]
-        raise FlightFailedError(f'saturated throughout: the {channel} actuator was on its limit '
-                           f'in {100.0 * worst / steps:.1f} % of the steps')
+        share = 100.0 * worst / steps
+        raise FlightFailedError(f'saturated throughout: the {channel} actuator was on its '
+                                f'limit in {share:.1f} % of the steps')
     assert result.trial is not None
     metrics = trial_metrics(result.trial, window)
     mae, mse = float(metrics['mae']['total']), float(metrics['mse']['total'])
@@ -361,7 +362,7 @@ def _percentiles(values: Sequence[float]) -> dict[str, float] | None:
 
 def totals(entries: Iterable[Mapping[str, Any]], iterations: int
            ) -> dict[str, dict[str, list[float]]]:
-    """Return each controller's totals (``ARC``, ``LARC k=1``.., ``RC``, ``PID``) by kind."""
+    """Return the MAE and MSE totals of each controller, LARC by iteration (``LARC k=1``)."""
     table: dict[str, dict[str, list[float]]] = {}
     names = ['ARC', *(f'LARC k={k}' for k in range(1, iterations + 1)), 'RC', 'PID']
     for name in names:
@@ -373,8 +374,9 @@ def totals(entries: Iterable[Mapping[str, Any]], iterations: int
                 for kind in ('mae', 'mse'):
                     table[name][kind].append(float(results[name][kind]))
         for row in results.get('LARC', []):
+            k = row['k']
             for kind in ('mae', 'mse'):
-                table[f'LARC k={row["k"]}'][kind].append(float(row[kind]))
+                table[f'LARC k={k}'][kind].append(float(row[kind]))
     return {name: values for name, values in table.items() if values['mae']}
 
 

@@ -27,6 +27,7 @@ from larc_common.errors import UserError
 from larc_common.files import check_output_directory, OutputExistsError
 
 LOG_NAME = 'montecarlo.log'
+BAGS = 'bags'
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -72,13 +73,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _trial_line(entry: dict[str, Any]) -> str:
     results = entry['results']
-    parts = [f'{name} {results[name]["mae"]:.4f}' for name in ('ARC', 'RC', 'PID')
+    parts = ['{} {:.4f}'.format(name, results[name]['mae']) for name in ('ARC', 'RC', 'PID')
              if name in results]
-    parts += [f'LARC k={row["k"]} {row["mae"]:.4f}' for row in results.get('LARC', [])]
-    failed = ''.join(f'; {failure["controller"]} failed: {failure["reason"]}'
+    parts += ['LARC k={k} {mae:.4f}'.format(**row) for row in results.get('LARC', [])]
+    failed = ''.join('; {controller} failed: {reason}'.format(**failure)
                      for failure in entry['failed'])
-    return (f'trial {entry["index"]}: total MAE ' + ', '.join(parts) + failed
-            + f' ({entry["wall_s"]:.1f} s)')
+    return ('trial {index}: total MAE '.format(**entry) + ', '.join(parts) + failed
+            + ' ({wall_s:.1f} s)'.format(**entry))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -107,16 +108,16 @@ def main(argv: list[str] | None = None) -> int:
     spec = CampaignSpec(config_dir=args.config_dir.resolve(), seed=args.seed,
                         iterations=args.iterations, controllers=chosen,
                         window_start=args.window_start, gain=args.gain, lead=args.lead,
-                        bags=(out / 'bags').resolve() if args.bags else None)
+                        bags=(out / BAGS).resolve() if args.bags else None)
     start = time.perf_counter()
     try:
         check_output_directory(out, overwrite=True)
-        for name in (*OUTPUTS, LOG_NAME) + (('bags',) if args.bags else ()):
+        for name in (*OUTPUTS, LOG_NAME) + ((BAGS,) if args.bags else ()):
             if (out / name).exists() and not args.force:
                 raise OutputExistsError(f'{out / name} exists; pass --force to overwrite it '
                                         'or choose another --out')
-        if args.bags and (out / 'bags').exists():
-            raise OutputExistsError(f'{out / "bags"} exists and bags are never overwritten; '
+        if args.bags and (out / BAGS).exists():
+            raise OutputExistsError(f'{out / BAGS} exists and bags are never overwritten; '
                                     'remove it or choose another --out')
         duration = check_campaign(spec)
         out.mkdir(parents=True, exist_ok=True)
@@ -153,10 +154,11 @@ def main(argv: list[str] | None = None) -> int:
     for k, row in learning.items():
         mae, mse = row['median_reduction_mae'], row['median_reduction_mse']
         if mae is not None and mse is not None:
+            beats, trials = 100.0 * row['beats_arc_fraction'], row['trials']
             print(f'LARC k = {k}: median reduction against ARC {100 * mae:.1f} % (MAE), '
-                  f'{100 * mse:.1f} % (MSE); beats ARC in '
-                  f'{100 * row["beats_arc_fraction"]:.0f} % of {row["trials"]} trials')
-    print(f'{args.trials} trials in {document["wall_s"]:.1f} s; wrote '
+                  f'{100 * mse:.1f} % (MSE); beats ARC in {beats:.0f} % of {trials} trials')
+    wall = document['wall_s']
+    print(f'{args.trials} trials in {wall:.1f} s; wrote '
           + ', '.join(str(path) for path in written))
     return 0
 

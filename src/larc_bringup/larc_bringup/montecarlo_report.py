@@ -33,45 +33,49 @@ def markdown(document: dict[str, Any]) -> str:
     """Return ``montecarlo.md``: the spreads, the learning curve, the goals, the failures."""
     summary = document['summary']
     settings = document['settings']
-    lines = [f'# Monte Carlo campaign: {summary["trials"]} trials, seed {document["seed"]}',
-             '',
-             f'Controllers {", ".join(settings["controllers"])}, {settings["iterations"]} '
-             f'learning iterations; totals of Table 3 from {settings["window_start_s"]:g} s '
-             f'to the route\'s end. Flown on {document["executor"]} in '
-             f'{document["wall_s"]:.1f} s.', '',
-             '## Totals', '',
-             '| controller | n | MAE median | MAE p10-p90 | MSE median | MSE p10-p90 |',
-             '|---|---|---|---|---|---|']
+    controllers = ', '.join(settings['controllers'])
+    lines = [
+        '# Monte Carlo campaign: {} trials, seed {}'.format(
+            summary['trials'], document['seed']),
+        '',
+        'Controllers {}, {} learning iterations; totals of Table 3 from {:g} s to the '
+        "route's end. Flown on {} in {:.1f} s.".format(
+            controllers, settings['iterations'], settings['window_start_s'],
+            document['executor'], document['wall_s']),
+        '', '## Totals', '',
+        '| controller | n | MAE median | MAE p10-p90 | MSE median | MSE p10-p90 |',
+        '|---|---|---|---|---|---|']
     for name, spread in summary['totals'].items():
         mae, mse = spread['mae'], spread['mse']
-        lines.append(f'| {name} | {mae["n"]} | {mae["median"]:.4f} | {mae["p10"]:.4f}-'
-                     f'{mae["p90"]:.4f} | {mse["median"]:.4f} | {mse["p10"]:.4f}-'
-                     f'{mse["p90"]:.4f} |')
+        lines.append('| {} | {} | {:.4f} | {:.4f}-{:.4f} | {:.4f} | {:.4f}-{:.4f} |'.format(
+            name, mae['n'], mae['median'], mae['p10'], mae['p90'], mse['median'], mse['p10'],
+            mse['p90']))
     lines += ['', '## Learning against ARC', '',
               '| k | trials | median MAE reduction | median MSE reduction | beats ARC |',
               '|---|---|---|---|---|']
     for row in summary['learning']:
-        lines.append(f'| {row["k"]} | {row["trials"]} | '
-                     f'{_fmt(row["median_reduction_mae"], True)} | '
-                     f'{_fmt(row["median_reduction_mse"], True)} | '
-                     f'{_fmt(row["beats_arc_fraction"], True)} |')
-    worst = summary['worst_step']
-    lines += ['', f'Largest increase of total MAE from one iteration to the next: '
-              f'{_fmt(worst, True)}; {summary["steps_worse_than_5pct"]} of '
-              f'{summary["learning_steps"]} iterations more than 5 % worse.', '',
-              '## Goals (issue 12)', '', '| goal | target | value | met |', '|---|---|---|---|']
+        lines.append('| {} | {} | {} | {} | {} |'.format(
+            row['k'], row['trials'], _fmt(row['median_reduction_mae'], True),
+            _fmt(row['median_reduction_mse'], True), _fmt(row['beats_arc_fraction'], True)))
+    lines += ['', 'Largest increase of total MAE from one iteration to the next: {}; {} of '
+              '{} iterations more than 5 % worse.'.format(
+                  _fmt(summary['worst_step'], True), summary['steps_worse_than_5pct'],
+                  summary['learning_steps']),
+              '', '## Goals (issue 12)', '', '| goal | target | value | met |',
+              '|---|---|---|---|']
     for name, goal in summary['goals'].items():
         met = 'n/a' if goal['met'] is None else ('yes' if goal['met'] else 'no')
-        lines.append(f'| {name} | {_fmt(goal["target"], True)} | '
-                     f'{_fmt(goal["value"], True)} | {met} |')
+        lines.append('| {} | {} | {} | {} |'.format(
+            name, _fmt(goal['target'], True), _fmt(goal['value'], True), met))
     lines += ['', '## Failed flights', '']
     failures = [(entry['index'], failure) for entry in document['trials']
                 for failure in entry['failed']]
     if not failures:
         lines.append('None.')
     for index, failure in failures:
-        k = f' k = {failure["k"]}' if 'k' in failure else ''
-        lines.append(f'- trial {index}, {failure["controller"]}{k}: {failure["reason"]}')
+        k = ' k = {}'.format(failure['k']) if 'k' in failure else ''
+        lines.append('- trial {}, {}{}: {}'.format(index, failure['controller'], k,
+                                                   failure['reason']))
     return '\n'.join(lines) + '\n'
 
 
@@ -114,7 +118,8 @@ def write_report(document: dict[str, Any], out: Path, *, overwrite: bool) -> lis
         axis.set_ylabel(unit)
         axis.set_yscale('log')
         axis.grid(axis='y', alpha=0.3)
-    fig.suptitle(f'Totals over {document["summary"]["trials"]} trials')
+    trials = document['summary']['trials']
+    fig.suptitle(f'Totals over {trials} trials')
     fig.tight_layout()
     figure(fig, TOTALS_FIGURE)
 
