@@ -10,7 +10,7 @@ from ilc_learner.learning import learn
 from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import read_trial
 from ilc_learner.update import QFilter
-from larc_bringup import montecarlo_cli
+from larc_bringup import executors, montecarlo_cli
 from larc_bringup.executors import campaign_executor, ExecutorError
 from larc_bringup.montecarlo import CampaignSpec, fly_trial_set, run_campaign, summarize
 from larc_guidance.profile import load_profile
@@ -63,8 +63,9 @@ def test_one_worker_two_workers_and_a_dask_cluster_give_the_same_numbers(config_
     assert len({entry['results']['ARC']['mae'] for entry in runs[0]}) == 3
 
 
-def test_an_unreachable_scheduler_is_refused_in_one_line() -> None:
+def test_an_unreachable_scheduler_is_refused_in_one_line(monkeypatch) -> None:
     pytest.importorskip('distributed')
+    monkeypatch.setattr(executors, 'CONNECT_TIMEOUT_S', 1.0)
     with pytest.raises(ExecutorError, match=r'cannot reach the Dask scheduler at '
                                             r'tcp://127\.0\.0\.1:9'), \
             campaign_executor(1, 'tcp://127.0.0.1:9'):
@@ -174,3 +175,29 @@ def test_a_flight_that_fails_is_reported_with_its_reason(config_dir, tmp_path, l
     assert reasons['ARC'].startswith(reason)
     assert reasons['LARC'] == 'not flown: no ARC trial to learn from'
     assert summarize([entry], 1)['failures'] == {'ARC': 1, 'LARC': 1}
+
+
+@pytest.mark.parametrize(('args', 'status', 'message'), [
+    (['--trials', '0'], 2, '--trials must be at least 1'),
+    (['--controllers', 'larc,mpc'], 2, '--controllers takes larc, arc, rc, pid'),
+    (['--gain', '3'], 2, '--gain must be in (0, 2]'),
+    (['--window-start', '90'], 1, 'after the route ends (60.0 s)'),
+    (['--scheduler', 'tcp://127.0.0.1:9'], 1, 'cannot reach the Dask scheduler'),
+])
+def test_bad_campaign_input_is_refused_in_one_line_and_writes_nothing(
+        config_dir, tmp_path, capsys, monkeypatch, args, status, message) -> None:
+    if '--scheduler' in args:
+        pytest.importorskip('distributed')
+        monkeypatch.setattr(executors, 'CONNECT_TIMEOUT_S', 1.0)
+    out = tmp_path / 'mc'
+    argv = ['--trials', '2', '--out', str(out), '--config-dir', str(config_dir),
+            '--window-start', str(WINDOW_START), *args]
+    if status == 2:
+        with pytest.raises(SystemExit) as exit_info:
+            montecarlo_cli.main(argv)
+        assert exit_info.value.code == 2
+    else:
+        assert montecarlo_cli.main(argv) == 1
+    err = capsys.readouterr().err
+    assert message in err and 'Traceback' not in err
+    assert not out.exists()

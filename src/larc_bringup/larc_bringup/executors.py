@@ -16,8 +16,8 @@ from contextlib import contextmanager
 
 from larc_common.errors import UserError
 
-CONNECT_TIMEOUT_S = 30.0
-"""How long to try to reach a Dask scheduler [s]."""
+CONNECT_TIMEOUT_S = 10.0
+"""How long to try to reach a Dask scheduler [s] (one answers in milliseconds)."""
 
 
 class ExecutorError(UserError, RuntimeError):

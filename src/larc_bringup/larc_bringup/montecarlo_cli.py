@@ -120,9 +120,9 @@ def main(argv: list[str] | None = None) -> int:
             raise OutputExistsError(f'{out / BAGS} exists and bags are never overwritten; '
                                     'remove it or choose another --out')
         duration = check_campaign(spec)
-        out.mkdir(parents=True, exist_ok=True)
-        with campaign_executor(args.workers, args.scheduler) as (executor, where), \
-                (out / LOG_NAME).open('w', encoding='utf-8') as log:
+        with campaign_executor(args.workers, args.scheduler) as (executor, where):
+            out.mkdir(parents=True, exist_ok=True)  # once the executor is up
+            log = (out / LOG_NAME).open('w', encoding='utf-8')
             print(f'montecarlo: {args.trials} trials of a {duration:.0f} s route on {where}',
                   file=sys.stderr, flush=True)
             progress = CampaignProgress(sys.stderr, log) if not args.quiet else None
@@ -142,6 +142,7 @@ def main(argv: list[str] | None = None) -> int:
             finally:
                 if progress is not None:
                     progress.close()
+                log.close()
         summary = summarize(entries, args.iterations)
         document = {'seed': args.seed, 'settings': spec.describe(), 'executor': where,
                     'wall_s': time.perf_counter() - start, 'trials': entries,
