@@ -200,7 +200,12 @@ class DynamicController:
         if t > newest:
             newest = self._newest = t
         self._t_last_step = t
-        fault = self._fault(newest)
+        timeout = self.stale_timeout
+        # The usual step: both inputs valid and fresh (NaN stamps fail the comparisons), so
+        # _fault would find nothing; any other case goes through its checks.
+        fault = None if (self._odom_valid and self._sp_valid
+                         and newest - self._t_odom <= timeout
+                         and newest - self._t_sp <= timeout) else self._fault(newest)
         if fault is not None:
             if self._active:
                 self.law.restart()
@@ -220,7 +225,7 @@ class DynamicController:
         self._t_control = t_odom
         theta, u, v, w, q, r = self._state
         u_d, q_d, r_d = self._sp
-        no_feedforward = not self._acc_valid or newest - self._t_acc > self.stale_timeout
+        no_feedforward = not self._acc_valid or newest - self._t_acc > timeout
         du_d, dq_d, dr_d = (0.0, 0.0, 0.0) if no_feedforward else self._acc
         t1, t2, t3 = self.law.compute(dt, theta, u, v, w, q, r, u_d, q_d, r_d, du_d, dq_d,
                                       dr_d)

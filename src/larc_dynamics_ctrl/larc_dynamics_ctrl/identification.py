@@ -170,9 +170,23 @@ class ChannelRls:
         limit = self._rate * dt
         lo1, lo2, lo3 = self._lo
         hi1, hi2, hi3 = self._hi
-        l1, u1 = max(lo1, t1 - limit), min(hi1, t1 + limit)
-        l2, u2 = max(lo2, t2 - limit), min(hi2, t2 + limit)
-        l3, u3 = max(lo3, t3 - limit), min(hi3, t3 + limit)
+        # max(lo, x) and min(hi, x) written out: the same values (the builtins keep the
+        # first argument unless the second is strictly beyond it), without six calls.
+        l1, u1 = t1 - limit, t1 + limit
+        l2, u2 = t2 - limit, t2 + limit
+        l3, u3 = t3 - limit, t3 + limit
+        if not l1 > lo1:
+            l1 = lo1
+        if not u1 < hi1:
+            u1 = hi1
+        if not l2 > lo2:
+            l2 = lo2
+        if not u2 < hi2:
+            u2 = hi2
+        if not l3 > lo3:
+            l3 = lo3
+        if not u3 < hi3:
+            u3 = hi3
         if l1 <= e1 <= u1 and l2 <= e2 <= u2 and l3 <= e3 <= u3:
             self._theta = (e1, e2, e3)
         else:
@@ -247,7 +261,20 @@ def _project(theta: Vector3, lower: Vector3, upper: Vector3,
                 p11, p12, p22 = p11 - p13 * p13 * k, p12 - p13 * p23 * k, p22 - p23 * p23 * k
                 p13 = p23 = 0.0
             t3 = bound
-    return (min(max(t1, l1), u1), min(max(t2, l2), u2), min(max(t3, l3), u3))
+    # min(max(t, l), u) per coordinate, written out as in ChannelRls.update.
+    if l1 > t1:
+        t1 = l1
+    if u1 < t1:
+        t1 = u1
+    if l2 > t2:
+        t2 = l2
+    if u2 < t2:
+        t2 = u2
+    if l3 > t3:
+        t3 = l3
+    if u3 < t3:
+        t3 = u3
+    return (t1, t2, t3)
 
 
 class ParameterEstimator:
@@ -277,8 +304,8 @@ class ParameterEstimator:
         self.last_error: Vector3 = (0.0, 0.0, 0.0)
         """Prediction errors ``epsilon`` of the last update (N, N m, N m)."""
         self._started = False
-        self._x: list[float] = []
-        self._xf: list[float] = []
+        self._x: tuple[float, ...] = ()
+        self._xf: tuple[float, ...] = ()
         self._tau_f: Vector3 = (0.0, 0.0, 0.0)
 
     def reset(self) -> None:
@@ -315,16 +342,16 @@ class ParameterEstimator:
         """
         sin_theta = math.sin(theta)
         # Current raw signals: the three velocities, the nine regressor entries, g0.
-        x = [u, q, r,
+        x = (u, q, r,
              v * r - w * q, -u, -abs(u) * u,
              u * w, -q, -abs(q) * q,
              -u * v, -r, -abs(r) * r,
-             -self._wb * sin_theta, -self._bg * sin_theta]
+             -self._wb * sin_theta, -self._bg * sin_theta)
         if not self._started:
             # Filters of the velocities start at the velocities, all others at zero, so that
             # (9f) holds from the first sample on.
             self._x = x
-            self._xf = [u, q, r] + [0.0] * 11
+            self._xf = (u, q, r) + (0.0,) * 11
             self._tau_f = (0.0, 0.0, 0.0)
             self._started = True
             return
@@ -335,8 +362,18 @@ class ParameterEstimator:
         c = (1.0 - half) / (1.0 + half)
         gain = 1.0 - c
         hgain = 0.5 * gain
-        xf = [c * f + hgain * (now + before)
-              for f, now, before in zip(self._xf, x, self._x, strict=True)]
+        # Tustin step of the 14 filters, written out (a loop over them costs more than the
+        # arithmetic): xf = c xf + (1 - c) / 2 (x + x_before).
+        f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13 = self._xf
+        b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12, b13 = self._x
+        x0, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12, x13 = x
+        xf = (c * f0 + hgain * (x0 + b0), c * f1 + hgain * (x1 + b1),
+              c * f2 + hgain * (x2 + b2), c * f3 + hgain * (x3 + b3),
+              c * f4 + hgain * (x4 + b4), c * f5 + hgain * (x5 + b5),
+              c * f6 + hgain * (x6 + b6), c * f7 + hgain * (x7 + b7),
+              c * f8 + hgain * (x8 + b8), c * f9 + hgain * (x9 + b9),
+              c * f10 + hgain * (x10 + b10), c * f11 + hgain * (x11 + b11),
+              c * f12 + hgain * (x12 + b12), c * f13 + hgain * (x13 + b13))
         self._x = x
         old_tau = self._tau_f
         tau_f1 = c * old_tau[0] + gain * tau1

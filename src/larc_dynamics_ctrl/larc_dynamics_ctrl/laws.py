@@ -210,9 +210,20 @@ class AdaptiveRobustLaw:
         a3 = m66 * dr_d + c_r * u * v + (d_r + d_rr * abs(r)) * r
         e1, e2, e3 = u - u_d, q - q_d, r - r_d
         inv_delta = self._inv_delta
-        s1 = min(max(e1 * inv_delta, -1.0), 1.0)
-        s2 = min(max(e2 * inv_delta, -1.0), 1.0)
-        s3 = min(max(e3 * inv_delta, -1.0), 1.0)
+        # sat(e / delta) = min(max(e / delta, -1), 1), written out (no builtin calls).
+        s1, s2, s3 = e1 * inv_delta, e2 * inv_delta, e3 * inv_delta
+        if -1.0 > s1:
+            s1 = -1.0
+        if 1.0 < s1:
+            s1 = 1.0
+        if -1.0 > s2:
+            s2 = -1.0
+        if 1.0 < s2:
+            s2 = 1.0
+        if -1.0 > s3:
+            s3 = -1.0
+        if 1.0 < s3:
+            s3 = 1.0
         h1, h2, h3 = self._h
         k1, k2, k3 = self.robust.k_d
         self._e_sat = (e1 * s1, e2 * s2, e3 * s3)
@@ -232,9 +243,19 @@ class AdaptiveRobustLaw:
         h1, h2, h3 = self._h
         x1, x2, x3 = self._e_sat
         hm1, hm2, hm3 = self.robust.h_max
-        self._h = (h1 if sat1 else min(h1 + rate * x1, hm1),
-                   h2 if sat2 else min(h2 + rate * x2, hm2),
-                   h3 if sat3 else min(h3 + rate * x3, hm3))
+        if not sat1:
+            h1 = h1 + rate * x1
+            if hm1 < h1:
+                h1 = hm1
+        if not sat2:
+            h2 = h2 + rate * x2
+            if hm2 < h2:
+                h2 = hm2
+        if not sat3:
+            h3 = h3 + rate * x3
+            if hm3 < h3:
+                h3 = hm3
+        self._h = (h1, h2, h3)
 
     def estimates(self) -> tuple[float, ...]:
         """Theta_hat (nine values) followed by ``h_hat`` (three)."""
