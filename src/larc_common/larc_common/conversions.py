@@ -236,14 +236,16 @@ def state_from_pose_twist(t: float, frame: str, child: str, position: frames.Vec
                           orientation: frames.Quaternion, linear: frames.Vector3,
                           angular: frames.Vector3) -> VehicleState:
     """Return the 5-DOF state of an odometry's fields (see :func:`state_from_odometry`)."""
-    if (frame, child) == (FRAME_ODOM, FRAME_BASE_LINK):
+    # The stack's own frames, at every step, are checked first.
+    if frame != FRAME_ODOM_NED or child != FRAME_BASE_LINK_FSD:
+        if frame != FRAME_ODOM or child != FRAME_BASE_LINK:
+            raise FrameError(
+                f'odometry in frame {frame!r} with child {child!r}: expected '
+                f'{FRAME_ODOM_NED!r}/{FRAME_BASE_LINK_FSD!r} (or {FRAME_ODOM!r}/'
+                f'{FRAME_BASE_LINK!r} in ENU/FLU); publish the vehicle odometry in one of '
+                'these frame pairs')
         position, orientation = frames.pose_enu_flu_to_ned_fsd(position, orientation)
         linear, angular = frames.twist_flu_to_fsd(linear, angular)
-    elif (frame, child) != (FRAME_ODOM_NED, FRAME_BASE_LINK_FSD):
-        raise FrameError(
-            f'odometry in frame {frame!r} with child {child!r}: expected '
-            f'{FRAME_ODOM_NED!r}/{FRAME_BASE_LINK_FSD!r} (or {FRAME_ODOM!r}/{FRAME_BASE_LINK!r}'
-            ' in ENU/FLU); publish the vehicle odometry in one of these frame pairs')
     _, theta, psi = frames.quaternion_to_euler_zyx(frames.normalize_quaternion(orientation))
     eta: Eta = (position[0], position[1], position[2], theta, psi)
     nu: Nu = (linear[0], linear[1], linear[2], angular[1], angular[2])

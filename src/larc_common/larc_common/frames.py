@@ -9,7 +9,7 @@ in full: ``src/larc_common/doc/frames.md``.
 """
 
 import math
-from typing import TypeAlias
+from typing import NoReturn, TypeAlias
 
 __all__ = [
     'Q_ENU_FROM_NED',
@@ -51,8 +51,20 @@ _Q_NED_FROM_ENU: Quaternion = (-_SQRT_HALF, -_SQRT_HALF, 0.0, 0.0)
 _Q_FSD_FROM_FLU: Quaternion = (-1.0, 0.0, 0.0, 0.0)
 
 
-def _canonical(x: float, y: float, z: float, w: float) -> Quaternion:
-    """Return ``q`` or ``-q``, whichever has the canonical sign (no normalization)."""
+def _normalized(x: float, y: float, z: float, w: float) -> Quaternion:
+    """
+    Return the unit, canonical quaternion; ValueError if non-finite or of zero norm.
+
+    Canonical: ``q`` or ``-q``, whichever has ``w > 0`` (or the first non-zero of ``x, y, z``
+    positive), with ``-0.0`` made ``+0.0``. Written in one function: it runs several times
+    per control step.
+    """
+    norm = math.hypot(x, y, z, w)
+    # One chained comparison for the usual case; NaN fails it too.
+    if not _MIN_QUATERNION_NORM <= norm < math.inf:
+        _refuse(x, y, z, w, norm)
+    inv = 1.0 / norm
+    x, y, z, w = x * inv, y * inv, z * inv, w * inv
     if w < 0.0 or (
         w == 0.0 and (x < 0.0 or (x == 0.0 and (y < 0.0 or (y == 0.0 and z < 0.0))))
     ):
@@ -61,21 +73,17 @@ def _canonical(x: float, y: float, z: float, w: float) -> Quaternion:
     return (x + 0.0, y + 0.0, z + 0.0, w + 0.0)
 
 
-def _normalized(x: float, y: float, z: float, w: float) -> Quaternion:
-    """Return the unit, canonical quaternion; ValueError if non-finite or of zero norm."""
-    norm = math.hypot(x, y, z, w)
+def _refuse(x: float, y: float, z: float, w: float, norm: float) -> NoReturn:
+    """Raise the ValueError of a quaternion :func:`_normalized` cannot normalize."""
     if not math.isfinite(norm):
         raise ValueError(
             f'cannot normalize quaternion (x, y, z, w) = ({x}, {y}, {z}, {w}): '
             'components must be finite'
         )
-    if norm < _MIN_QUATERNION_NORM:
-        raise ValueError(
-            f'cannot normalize quaternion (x, y, z, w) = ({x}, {y}, {z}, {w}): '
-            f'norm {norm} is zero or below {_MIN_QUATERNION_NORM}'
-        )
-    inv = 1.0 / norm
-    return _canonical(x * inv, y * inv, z * inv, w * inv)
+    raise ValueError(
+        f'cannot normalize quaternion (x, y, z, w) = ({x}, {y}, {z}, {w}): '
+        f'norm {norm} is zero or below {_MIN_QUATERNION_NORM}'
+    )
 
 
 def _mul(a: Quaternion, b: Quaternion) -> Quaternion:
@@ -154,7 +162,12 @@ def quaternion_to_euler_zyx(q: Quaternion) -> tuple[float, float, float]:
     x, y, z, w = _normalized(q[0], q[1], q[2], q[3])
     r00 = 1.0 - 2.0 * (y * y + z * z)
     r10 = 2.0 * (x * y + w * z)
-    sin_pitch = max(-1.0, min(1.0, 2.0 * (w * y - x * z)))
+    # max(-1, min(1, .)) written out: the same value without two builtin calls.
+    sin_pitch = 2.0 * (w * y - x * z)
+    if not sin_pitch < 1.0:
+        sin_pitch = 1.0
+    if not sin_pitch > -1.0:
+        sin_pitch = -1.0
     cos_pitch = math.hypot(r00, r10)
     pitch = math.atan2(sin_pitch, cos_pitch)
     r01 = 2.0 * (x * y - w * z)
@@ -169,7 +182,10 @@ def quaternion_to_euler_zyx(q: Quaternion) -> tuple[float, float, float]:
     r12 = 2.0 * (y * z - w * x)
     # Row 1 of Rz(yaw)^T R is (0, cos(roll), -sin(roll)): roll from the yaw returned.
     roll = math.atan2(sy * r02 - cy * r12, cy * r11 - sy * r01)
-    return (wrap_to_pi(roll), pitch, wrap_to_pi(yaw))
+    # wrap_to_pi of an atan2 of finite numbers, which lies in [-pi, pi] and which
+    # remainder(., 2 pi) returns unchanged: only -pi and -0.0 change.
+    return (math.pi if roll <= -math.pi else roll + 0.0, pitch,
+            math.pi if yaw <= -math.pi else yaw + 0.0)
 
 
 def pose_ned_fsd_to_enu_flu(position_ned: Vector3,

@@ -94,10 +94,13 @@ def definition_id(kind: str, definition: dict[str, object]) -> str:
     return hashlib.sha256(text.encode('utf-8')).hexdigest()[:16]
 
 
+_NO_POSITION: Vector3 = (math.nan, math.nan, math.nan)
+
+
 def path_angles(t: float, velocity: Vector3, acceleration: Vector3, jerk: Vector3,
-                psi_hint: float) -> ReferenceSample:
+                psi_hint: float, position: Vector3 = _NO_POSITION) -> ReferenceSample:
     """
-    Build the reference sample from the position derivatives at ``t``.
+    Build the reference sample at ``position`` [m] from the position derivatives at ``t``.
 
     ``psi_hint`` is a nearby value of the unwrapped path yaw; the result is the branch of
     ``atan2(y', x')`` closest to it. Raises TrajectoryError where the path stands still.
@@ -129,20 +132,11 @@ def path_angles(t: float, velocity: Vector3, acceleration: Vector3, jerk: Vector
     theta_rate = num / speed2
     theta_accel = (num_dot * speed2 - num * speed2_dot) / (speed2 * speed2)
     return ReferenceSample(
-        t=t, position=(math.nan, math.nan, math.nan), velocity=velocity,
+        t=t, position=position, velocity=velocity,
         acceleration=acceleration, speed=speed,
         speed_rate=(vx * ax + vy * ay + vz * az) / speed,
         theta_d=math.atan2(-vz, h), psi_d=psi, theta_d_rate=theta_rate, psi_d_rate=psi_rate,
         theta_d_accel=theta_accel, psi_d_accel=psi_accel)
-
-
-def _with_position(sample: ReferenceSample, position: Vector3) -> ReferenceSample:
-    return ReferenceSample(
-        t=sample.t, position=position, velocity=sample.velocity,
-        acceleration=sample.acceleration, speed=sample.speed, speed_rate=sample.speed_rate,
-        theta_d=sample.theta_d, psi_d=sample.psi_d, theta_d_rate=sample.theta_d_rate,
-        psi_d_rate=sample.psi_d_rate, theta_d_accel=sample.theta_d_accel,
-        psi_d_accel=sample.psi_d_accel)
 
 
 @dataclass(frozen=True)
@@ -230,7 +224,7 @@ class NetCageSpiral:
             raise TrajectoryError(f'trial time {t!r} s is outside the route [0, '
                                   f'{self.duration!r}] s')
         position, velocity, acceleration, jerk, psi_hint = self._derivatives(t)
-        return _with_position(path_angles(t, velocity, acceleration, jerk, psi_hint), position)
+        return path_angles(t, velocity, acceleration, jerk, psi_hint, position)
 
 
 class WaypointRoute:
@@ -336,9 +330,8 @@ class WaypointRoute:
                     float(self._splines[2](t)))
         d = [[float(self._derivs[k][n](t)) for k in range(3)] for n in range(3)]
         hint = float(np.interp(t, self._table_t, self._table_psi))
-        sample = path_angles(t, (d[0][0], d[0][1], d[0][2]), (d[1][0], d[1][1], d[1][2]),
-                             (d[2][0], d[2][1], d[2][2]), hint)
-        return _with_position(sample, position)
+        return path_angles(t, (d[0][0], d[0][1], d[0][2]), (d[1][0], d[1][1], d[1][2]),
+                           (d[2][0], d[2][1], d[2][2]), hint, position)
 
 
 def extrapolate(sample: ReferenceSample, dt: float) -> ReferenceSample:
