@@ -190,7 +190,9 @@ class Plant:
 
     def state(self) -> VehicleState:
         """Snapshot of the true state."""
-        return VehicleState(t=self.t, eta=self.eta, nu=self.nu)
+        x = self._x
+        return VehicleState(self._t0 + self._steps * self.dt, (x[0], x[1], x[2], x[3], x[4]),
+                            (x[5], x[6], x[7], x[8], x[9]))
 
     @property
     def applied(self) -> AppliedInput:
@@ -230,9 +232,16 @@ class Plant:
         if pending:
             tau1, tau2, tau3 = pending[0]
         lim1, lim2, lim3 = self._tau_max
-        c1 = min(max(tau1, -lim1), lim1)
-        c2 = min(max(tau2, -lim2), lim2)
-        c3 = min(max(tau3, -lim3), lim3)
+        # min(max(tau, -lim), lim), written out: the same values without six builtin calls.
+        c1 = -lim1 if -lim1 > tau1 else tau1
+        c2 = -lim2 if -lim2 > tau2 else tau2
+        c3 = -lim3 if -lim3 > tau3 else tau3
+        if lim1 < c1:
+            c1 = lim1
+        if lim2 < c2:
+            c2 = lim2
+        if lim3 < c3:
+            c3 = lim3
         saturated = (c1 != tau1, c2 != tau2, c3 != tau3)
         a1, a2, a3 = self._tau
         if self._lag_full:
@@ -244,10 +253,13 @@ class Plant:
             start = mid = end = (c1, c2, c3)
 
         dt = self.dt
-        t = self.t
-        d0 = self.disturbance_at(t)
-        d1 = self.disturbance_at(t + 0.5 * dt)
-        d2 = self.disturbance_at(t + dt)
+        t = self._t0 + self._steps * dt
+        if self.disturbance is None:
+            d0 = d1 = d2 = _ZERO5
+        else:
+            d0 = self.disturbance_at(t)
+            d1 = self.disturbance_at(t + 0.5 * dt)
+            d2 = self.disturbance_at(t + dt)
         c = self._c
         x0, y0, z0, th0, ps0, u0, v0, w0, q0, r0 = self._x
         hdt = 0.5 * dt

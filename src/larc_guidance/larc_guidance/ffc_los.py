@@ -259,13 +259,23 @@ class FfcLosGuidance:
         q_cmd = reference.theta_d_rate + theta_los_rate - g.k_theta * theta_tilde + g.k_z * ez
         r_cmd = math.cos(theta) * (reference.psi_d_rate + psi_los_rate - g.k_psi * psi_tilde
                                    - g.k_y * ey)
-        command = (min(max(u_cmd, g.u_min), g.u_max), min(max(q_cmd, -g.q_max), g.q_max),
-                   min(max(r_cmd, -g.r_max), g.r_max))
+        # min(max(c, lo), hi) per channel, written out: the same values without the six
+        # builtin calls.
+        u_lo, u_hi, q_hi, r_hi = g.u_min, g.u_max, g.q_max, g.r_max
+        u_d = u_lo if u_lo > u_cmd else u_cmd
+        q_d = -q_hi if -q_hi > q_cmd else q_cmd
+        r_d = -r_hi if -r_hi > r_cmd else r_cmd
+        if u_hi < u_d:
+            u_d = u_hi
+        if q_hi < q_d:
+            q_d = q_hi
+        if r_hi < r_d:
+            r_d = r_hi
         output = GuidanceOutput(
-            t=state.t, u_d=command[0], q_d=command[1], r_d=command[2], du_d=0.0, dq_d=0.0,
-            dr_d=0.0, path_error=raw, feedforward=eta_ilc, theta_e=theta_rel, psi_e=psi_rel,
+            t=state.t, u_d=u_d, q_d=q_d, r_d=r_d, du_d=0.0, dq_d=0.0, dr_d=0.0,
+            path_error=raw, feedforward=eta_ilc, theta_e=theta_rel, psi_e=psi_rel,
             theta_los=theta_los, psi_los=psi_los)
-        return command, output
+        return (u_d, q_d, r_d), output
 
     def step(self, state: VehicleState, reference: ReferenceSample) -> GuidanceOutput:
         """
@@ -277,8 +287,11 @@ class FfcLosGuidance:
         command, raw = self.raw_command(state, reference)
         dt = reference.t - self._last_t if self._last_t == self._last_t else 0.0
         self._last_t = reference.t
-        (u_d, du_d), (q_d, dq_d), (r_d, dr_d) = (
-            f.update(c, dt) for f, c in zip(self._filters, command, strict=True))
+        u_filter, q_filter, r_filter = self._filters
+        u_cmd, q_cmd, r_cmd = command
+        u_d, du_d = u_filter.update(u_cmd, dt)
+        q_d, dq_d = q_filter.update(q_cmd, dt)
+        r_d, dr_d = r_filter.update(r_cmd, dt)
         return GuidanceOutput(
             t=state.t, u_d=u_d, q_d=q_d, r_d=r_d, du_d=du_d, dq_d=dq_d, dr_d=dr_d,
             path_error=raw.path_error, feedforward=raw.feedforward, theta_e=raw.theta_e,
