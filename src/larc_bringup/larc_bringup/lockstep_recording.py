@@ -14,7 +14,7 @@ from pathlib import Path
 
 from larc_common import conversions as cv
 from larc_common import frames, topics
-from larc_common.stamps import stamp_ns
+from larc_common.stamps import NS_PER_S, stamp_ns, stamp_sec_nanosec
 from larc_common.state import VehicleState, Wrench5
 from larc_dynamics_ctrl.controller import (
     ControlOutput,
@@ -106,38 +106,50 @@ class LockstepRecorder:
         """
         write = self.bag.write_raw
         stamp = stamp_ns(t)
-        write(topics.CLOCK, self._clock.encode(t), stamp)
+        # Every message of the step carries the stamp t: split it once (as
+        # stamp_sec_nanosec(t) does), not once per message.
+        sec, nanosec = divmod(stamp, NS_PER_S)
+        write(topics.CLOCK, self._clock.encode_stamp(sec, nanosec), stamp)
+        odometry_encoder = self._odometry
         poses = []
         for measured in odometry:
             x, y, z, theta, psi = measured.eta
             u, v, w, q, r = measured.nu
             orientation = frames.euler_zyx_to_quaternion(0.0, theta, psi)
-            write(topics.ODOMETRY, self._odometry.encode(
-                measured.t, (x, y, z), orientation, self._pose_cov, (u, v, w), (0.0, q, r),
-                self._twist_cov), stamp)
-            poses.append((measured.t, (x, y, z), orientation))
+            # With odometry faults a released state may be older than the step.
+            t_pose = measured.t
+            pose_sec, pose_nanosec = ((sec, nanosec) if t_pose == t
+                                      else stamp_sec_nanosec(t_pose))
+            write(topics.ODOMETRY, odometry_encoder.encode_stamp(
+                pose_sec, pose_nanosec, (x, y, z), orientation, self._pose_cov, (u, v, w),
+                (0.0, q, r), self._twist_cov), stamp)
+            poses.append((pose_sec, pose_nanosec, (x, y, z), orientation))
         du, dv, dw, dq, dr = disturbance
-        write(topics.DISTURBANCE, self._wrench.encode(t, du, dv, dw, 0.0, dq, dr), stamp)
+        wrench = self._wrench.encode_stamp
+        write(topics.DISTURBANCE, wrench(sec, nanosec, du, dv, dw, 0.0, dq, dr), stamp)
         if output is not None:
             command = output.command
-            write(topics.WRENCH_COMMAND, self._wrench.encode(t, command.tau1, 0.0, 0.0, 0.0,
-                                                             command.tau2, command.tau3), stamp)
+            write(topics.WRENCH_COMMAND, wrench(sec, nanosec, command.tau1, 0.0, 0.0, 0.0,
+                                                command.tau2, command.tau3), stamp)
         transform, velocity, acceleration = reference_fields(reference)
-        write(topics.REFERENCE, self._reference.encode(t, transform, velocity, acceleration,
-                                                       reference.t), stamp)
+        write(topics.REFERENCE, self._reference.encode_stamp(
+            sec, nanosec, transform, velocity, acceleration, reference.t), stamp)
         g = guidance
         if g is not None:
+            twist = self._twist.encode_stamp
+            path_vector = self._path_vector.encode_stamp
             write(topics.VELOCITY_SETPOINT,
-                  self._twist.encode(t, g.u_d, 0.0, 0.0, 0.0, g.q_d, g.r_d), stamp)
+                  twist(sec, nanosec, g.u_d, 0.0, 0.0, 0.0, g.q_d, g.r_d), stamp)
             write(topics.ACCELERATION_SETPOINT,
-                  self._twist.encode(t, g.du_d, 0.0, 0.0, 0.0, g.dq_d, g.dr_d), stamp)
-            write(topics.FEEDFORWARD, self._path_vector.encode(t, *g.feedforward), stamp)
-            write(topics.PATH_ERROR, self._path_vector.encode(t, *g.path_error), stamp)
-            write(topics.ATTITUDE_ERROR, self._path_vector.encode(t, 0.0, g.theta_e, g.psi_e),
+                  twist(sec, nanosec, g.du_d, 0.0, 0.0, 0.0, g.dq_d, g.dr_d), stamp)
+            write(topics.FEEDFORWARD, path_vector(sec, nanosec, *g.feedforward), stamp)
+            write(topics.PATH_ERROR, path_vector(sec, nanosec, *g.path_error), stamp)
+            write(topics.ATTITUDE_ERROR, path_vector(sec, nanosec, 0.0, g.theta_e, g.psi_e),
                   stamp)
-        for t_pose, position_ned, orientation in poses:
+        for pose_sec, pose_nanosec, position_ned, orientation in poses:
             position, rotation = frames.pose_ned_fsd_to_enu_flu(position_ned, orientation)
-            write(topics.TF, self._tf.encode(t_pose, position, rotation), stamp)
+            write(topics.TF, self._tf.encode_stamp(pose_sec, pose_nanosec, position, rotation),
+                  stamp)
         if output is None:
             return
         controller = self._controller

@@ -22,6 +22,7 @@ from larc_common.errors import UserError
 from larc_common.stamps import ns_from_sec_nanosec, seconds_from_sec_nanosec, stamp_sec_nanosec
 
 _ENCAPSULATION = b'\x00\x01\x00\x00'
+_D36 = struct.Struct('<36d')
 
 
 class _Layout:
@@ -66,27 +67,47 @@ class StampedVectorsEncoder:
 
     def __init__(self, frame_id: str, count: int) -> None:
         tail, _ = _header_tail(frame_id, 8)
-        self._struct = struct.Struct(f'<iI{len(tail)}s{count}d')
+        self._struct = struct.Struct(f'<4siI{len(tail)}s{count}d')
         self._tail = tail
 
     def encode(self, t: float, *values: float) -> bytes:
         """Return the CDR bytes of the message stamped ``t`` [s] with ``values``."""
         sec, nanosec = stamp_sec_nanosec(t)
-        return _ENCAPSULATION + self._struct.pack(sec, nanosec, self._tail, *values)
+        return self._struct.pack(_ENCAPSULATION, sec, nanosec, self._tail, *values)
+
+    def encode_stamp(self, sec: int, nanosec: int, *values: float) -> bytes:
+        """
+        Return the CDR bytes of the message stamped ``(sec, nanosec)`` with ``values``.
+
+        For a caller that writes several messages of one stamp and splits it once
+        (:func:`larc_common.stamps.stamp_sec_nanosec`); :meth:`encode` splits ``t`` itself.
+        """
+        return self._struct.pack(_ENCAPSULATION, sec, nanosec, self._tail, *values)
 
 
 class ClockEncoder:
     """``rosgraph_msgs/Clock``."""
 
-    _struct = struct.Struct('<iI')
+    _struct = struct.Struct('<4siI')
 
     def encode(self, t: float) -> bytes:
         """Return the CDR bytes of the clock at ``t`` [s]."""
-        return _ENCAPSULATION + self._struct.pack(*stamp_sec_nanosec(t))
+        sec, nanosec = stamp_sec_nanosec(t)
+        return self._struct.pack(_ENCAPSULATION, sec, nanosec)
+
+    def encode_stamp(self, sec: int, nanosec: int) -> bytes:
+        """Return the CDR bytes of the clock at ``(sec, nanosec)``."""
+        return self._struct.pack(_ENCAPSULATION, sec, nanosec)
 
 
 class OdometryEncoder:
-    """``nav_msgs/Odometry``: header, child frame, pose + 36 covariance, twist + 36."""
+    """
+    ``nav_msgs/Odometry``: header, child frame, pose + 36 covariance, twist + 36.
+
+    The covariances are packed once per tuple given (kept while the caller passes the
+    same tuple object, as a recorder does at every step): 72 doubles are most of the
+    message, and packing them each time cost more than the rest of it.
+    """
 
     def __init__(self, frame_id: str, child_frame_id: str) -> None:
         layout = _Layout(offset=8)
@@ -94,7 +115,11 @@ class OdometryEncoder:
         layout.string(child_frame_id)
         layout.align(8)
         self._tail = bytes(layout.data)
-        self._struct = struct.Struct(f'<iI{len(self._tail)}s85d')
+        self._struct = struct.Struct(f'<4siI{len(self._tail)}s7d{_D36.size}s6d{_D36.size}s')
+        self._pose_key: tuple[float, ...] | None = None
+        self._pose_bytes = b''
+        self._twist_key: tuple[float, ...] | None = None
+        self._twist_bytes = b''
 
     def encode(self, t: float, position: tuple[float, float, float],
                orientation: tuple[float, float, float, float],
@@ -103,29 +128,53 @@ class OdometryEncoder:
                twist_covariance: tuple[float, ...]) -> bytes:
         """Return the CDR bytes; covariances are the 36 row-major values each."""
         sec, nanosec = stamp_sec_nanosec(t)
-        return _ENCAPSULATION + self._struct.pack(
-            sec, nanosec, self._tail, *position, *orientation, *pose_covariance, *linear,
-            *angular, *twist_covariance)
+        return self.encode_stamp(sec, nanosec, position, orientation, pose_covariance, linear,
+                                 angular, twist_covariance)
+
+    def encode_stamp(self, sec: int, nanosec: int, position: tuple[float, float, float],
+                     orientation: tuple[float, float, float, float],
+                     pose_covariance: tuple[float, ...], linear: tuple[float, float, float],
+                     angular: tuple[float, float, float],
+                     twist_covariance: tuple[float, ...]) -> bytes:
+        """Return the CDR bytes of :meth:`encode` for the stamp ``(sec, nanosec)``."""
+        # Identity, not equality: a tuple cannot change, and comparing 36 floats per step
+        # would cost what the cache saves. struct.error if a covariance is not 36 numbers.
+        if pose_covariance is not self._pose_key:
+            self._pose_bytes = _D36.pack(*pose_covariance)
+            self._pose_key = pose_covariance if type(pose_covariance) is tuple else None
+        if twist_covariance is not self._twist_key:
+            self._twist_bytes = _D36.pack(*twist_covariance)
+            self._twist_key = twist_covariance if type(twist_covariance) is tuple else None
+        return self._struct.pack(_ENCAPSULATION, sec, nanosec, self._tail, *position,
+                                 *orientation, self._pose_bytes, *linear, *angular,
+                                 self._twist_bytes)
 
 
 class TransformEncoder:
     """``tf2_msgs/TFMessage`` holding one ``TransformStamped``."""
 
     def __init__(self, frame_id: str, child_frame_id: str) -> None:
-        head = struct.pack('<I', 1)
         layout = _Layout(offset=12)  # count (4) + stamp (8)
         layout.string(frame_id)
         layout.string(child_frame_id)
         layout.align(8)
-        self._head, self._tail = head, bytes(layout.data)
-        self._struct = struct.Struct(f'<4siI{len(self._tail)}s7d')
+        self._tail = bytes(layout.data)
+        # The encapsulation and the transform count (1) lead as one constant.
+        self._head = _ENCAPSULATION + struct.pack('<I', 1)
+        self._struct = struct.Struct(f'<8siI{len(self._tail)}s7d')
 
     def encode(self, t: float, translation: tuple[float, float, float],
                rotation: tuple[float, float, float, float]) -> bytes:
         """Return the CDR bytes of the transform stamped ``t`` [s]."""
         sec, nanosec = stamp_sec_nanosec(t)
-        return _ENCAPSULATION + self._struct.pack(self._head, sec, nanosec, self._tail,
-                                                  *translation, *rotation)
+        return self._struct.pack(self._head, sec, nanosec, self._tail, *translation,
+                                 *rotation)
+
+    def encode_stamp(self, sec: int, nanosec: int, translation: tuple[float, float, float],
+                     rotation: tuple[float, float, float, float]) -> bytes:
+        """Return the CDR bytes of the transform stamped ``(sec, nanosec)``."""
+        return self._struct.pack(self._head, sec, nanosec, self._tail, *translation,
+                                 *rotation)
 
 
 class ReferenceEncoder:
@@ -147,16 +196,23 @@ class ReferenceEncoder:
         self._tail = bytes(layout.data)
         # transform (7 d), velocities: count, pad, twist (6 d), accelerations: count, pad,
         # twist (6 d), time_from_start (int32, uint32); the offsets stay 8-aligned.
-        self._struct = struct.Struct(f'<iI{len(self._tail)}s7dI4x6dI4x6diI')
+        self._struct = struct.Struct(f'<4siI{len(self._tail)}s7dI4x6dI4x6diI')
 
     def encode(self, t: float, transform: tuple[float, ...], velocity: tuple[float, ...],
                acceleration: tuple[float, ...], time_from_start: float) -> bytes:
         """Return the CDR bytes; ``transform`` is translation + quaternion (x, y, z, w)."""
         sec, nanosec = stamp_sec_nanosec(t)
+        return self.encode_stamp(sec, nanosec, transform, velocity, acceleration,
+                                 time_from_start)
+
+    def encode_stamp(self, sec: int, nanosec: int, transform: tuple[float, ...],
+                     velocity: tuple[float, ...], acceleration: tuple[float, ...],
+                     time_from_start: float) -> bytes:
+        """Return the CDR bytes of :meth:`encode` for the stamp ``(sec, nanosec)``."""
         d_sec, d_nanosec = stamp_sec_nanosec(time_from_start)
-        return _ENCAPSULATION + self._struct.pack(
-            sec, nanosec, self._tail, *transform, 1, *velocity, 1, *acceleration, d_sec,
-            d_nanosec)
+        return self._struct.pack(
+            _ENCAPSULATION, sec, nanosec, self._tail, *transform, 1, *velocity, 1,
+            *acceleration, d_sec, d_nanosec)
 
 
 class Float64ArrayEncoder:
@@ -171,12 +227,12 @@ class Float64ArrayEncoder:
         layout.uint32(0)  # data_offset
         layout.uint32(size)
         layout.align(8)
-        self._struct = struct.Struct(f'<{len(layout.data)}s{size}d')
-        self._head = bytes(layout.data)
+        self._struct = struct.Struct(f'<{4 + len(layout.data)}s{size}d')
+        self._head = _ENCAPSULATION + bytes(layout.data)
 
     def encode(self, values: tuple[float, ...]) -> bytes:
         """Return the CDR bytes of ``values``."""
-        return _ENCAPSULATION + self._struct.pack(self._head, *values)
+        return self._struct.pack(self._head, *values)
 
 
 class CdrLayoutError(UserError, ValueError):

@@ -1,6 +1,7 @@
 """The fast CDR encoders produce exactly the bytes of the rosbags serialiser (ROS 2 Jazzy)."""
 
 from larc_common import conversions as cv
+from larc_common.stamps import stamp_sec_nanosec
 from larc_common.state import VehicleState
 from larc_recording import cdr
 import numpy as np
@@ -78,6 +79,46 @@ def test_reference(t: float) -> None:
         t + 1.5, (tr.translation.x, tr.translation.y, tr.translation.z, tr.rotation.x,
                   tr.rotation.y, tr.rotation.z, tr.rotation.w), six(vel), six(acc), t)
     assert encoded == reference(msg)
+
+
+def test_odometry_covariances_follow_each_call() -> None:
+    # The encoder keeps the packed covariances of the tuple it was given last: a new tuple,
+    # or a list changed in place, must give that message's bytes, not the kept ones.
+    encoder = cdr.OdometryEncoder('odom_ned', 'base_link_fsd')
+    for k, variance in enumerate([(0.1,) * 6, (0.1,) * 6, (0.2, 0.0, 0.3, 0.0, 0.0, 0.5)]):
+        state = VehicleState(t=0.01 * k, eta=tuple(RNG.normal(size=5)),
+                             nu=tuple(RNG.normal(size=5)))
+        msg = cv.odometry_msg(TYPES, state, pose_variance=variance, twist_variance=variance[::-1])
+        p, o = msg.pose.pose.position, msg.pose.pose.orientation
+        lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+        fields = ((p.x, p.y, p.z), (o.x, o.y, o.z, o.w))
+        twist = ((lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z))
+        pose_covariance = list(msg.pose.covariance)
+        assert encoder.encode(state.t, *fields, tuple(pose_covariance), *twist,
+                              tuple(msg.twist.covariance)) == reference(msg)
+        shared = [0.0] * 36
+        encoder.encode(state.t, *fields, shared, *twist, shared)
+        shared[:] = pose_covariance
+        msg.twist.covariance[:] = pose_covariance
+        assert encoder.encode(state.t, *fields, shared, *twist,
+                              shared) == reference(msg)
+
+
+@pytest.mark.parametrize('t', TIMES)
+def test_encode_stamp_is_encode_with_the_stamp_split(t: float) -> None:
+    sec, nanosec = stamp_sec_nanosec(t)
+    vectors = cdr.StampedVectorsEncoder('base_link_fsd', 6)
+    assert vectors.encode_stamp(sec, nanosec, *range(6)) == vectors.encode(t, *range(6))
+    assert cdr.ClockEncoder().encode_stamp(sec, nanosec) == cdr.ClockEncoder().encode(t)
+    transform = cdr.TransformEncoder('odom', 'base_link')
+    pose = ((1.0, 2.0, 3.0), (0.0, 0.0, 0.6, 0.8))
+    assert transform.encode_stamp(sec, nanosec, *pose) == transform.encode(t, *pose)
+    odometry = cdr.OdometryEncoder('odom_ned', 'base_link_fsd')
+    fields = (*pose, (0.5,) * 36, (1.0, 0.0, 0.0), (0.0, 0.1, 0.2), (0.25,) * 36)
+    assert odometry.encode_stamp(sec, nanosec, *fields) == odometry.encode(t, *fields)
+    point = ((1.0,) * 7, (2.0,) * 6, (3.0,) * 6, t + 0.5)
+    encoder = cdr.ReferenceEncoder('odom_ned', 'base_link_fsd')
+    assert encoder.encode_stamp(sec, nanosec, *point) == encoder.encode(t, *point)
 
 
 @pytest.mark.parametrize('size', [1, 4, 9])
