@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from larc_common.records import slot_init
+
 Eta = tuple[float, float, float, float, float]
 """Pose ``(x, y, z, theta, psi)``: NED position [m], pitch and yaw [rad]."""
 
@@ -20,6 +22,7 @@ Wrench5 = tuple[float, float, float, float, float]
 """Generalised force in the 5 DOF ``(X, Y, Z, M, N)``: FSD forces [N], moments [N m]."""
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class VehicleState:
     """Pose and velocity of the vehicle at time ``t`` [s]."""
@@ -29,6 +32,7 @@ class VehicleState:
     nu: Nu
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class WrenchCommand:
     """

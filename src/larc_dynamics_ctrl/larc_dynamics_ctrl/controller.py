@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from larc_common.records import slot_init
 from larc_common.state import VehicleState, WrenchCommand
 from larc_dynamics_ctrl.laws import VelocityLaw
 from larc_dynamics_ctrl.model import KnownModel
@@ -52,6 +53,7 @@ _MESSAGES = {(a, b, c, d): _saturation_message((a, b, c), d)
              for d in (False, True)}
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class ControlOutput:
     """

@@ -17,6 +17,7 @@ import math
 
 from larc_common.frames import Vector3, wrap_to_pi
 from larc_common.kinematics import angular_velocity_in_frame, eta_rate, frame_from_ned_rows
+from larc_common.records import slot_init
 from larc_common.state import VehicleState
 from larc_guidance.profile import FeedforwardProfile
 from larc_guidance.trajectory import ReferenceSample
@@ -74,6 +75,7 @@ class GuidanceGains:
             raise ValueError(f'u_min ({self.u_min}) must be below u_max ({self.u_max})')
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class GuidanceOutput:
     """

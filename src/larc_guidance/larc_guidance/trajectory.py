@@ -29,6 +29,7 @@ from typing import Protocol
 
 from larc_common.errors import UserError
 from larc_common.frames import Vector3
+from larc_common.records import slot_init
 import numpy as np
 
 
@@ -36,6 +37,7 @@ class TrajectoryError(UserError, ValueError):
     """A trajectory definition or a route file is unusable; the message says why."""
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class ReferenceSample:
     """
