@@ -148,9 +148,9 @@ def main() -> None:
                 diagnostics_period=inputs.controller.diagnostics_period,
                 noise_variances=((0.0,) * 6, (0.0,) * 6))
             record = recorder.record_step
-            for (t, _, m, received, reference, t_step, g, out, disturbance) in log:
-                # The recorder reads the controller's estimates: keep it on the flown inputs.
-                _control(controller, received, g, t_step)
+            # The recorder reads the estimates and diagnostics of a controller it is not
+            # stepping here: other values, the same messages at the same steps and cost.
+            for (t, _, m, _, reference, _, g, out, disturbance) in log:
                 record(t, (m,), reference, g, out, disturbance)
             recorder.close()
 
@@ -158,7 +158,7 @@ def main() -> None:
         received_s = _best(args.repeats, as_received_run)
         guidance_s = _best(args.repeats, guidance_run)
         controller_s = _best(args.repeats, controller_run)
-        recording_s = _best(args.repeats, recording_run) - controller_s
+        recording_s = _best(args.repeats, recording_run)
     no_bag = plant_s + received_s + guidance_s + controller_s
     for label, seconds in (
             ('plant: state() + step() (RK4, disturbance)', plant_s),
@@ -166,9 +166,10 @@ def main() -> None:
             ('guidance step (FFC-LOS, command filter)', guidance_s),
             ('controller: three inputs + step', controller_s),
             ('sum: a step without a bag', no_bag),
-            ('recording (replayed with the controller, minus it)', recording_s),
+            ('recording: each step into the bag, and its close', recording_s),
             ('sum: a step with the full bag', no_bag + recording_s)):
         print(f'{label:52s} {seconds / steps * 1e6:7.2f} us/step')
+
 
 if __name__ == '__main__':
     main()

@@ -1,8 +1,11 @@
 """
 Wall time of one 600 s trial of the embedded runner and of the learner on its bag.
 
-The trial is timed with and without recording. Prints figures; asserts nothing. Run with
-``.venv/bin/python benchmarks/bench_trial.py [--compression zstd]`` (MCAP chunk compression).
+The trial is timed with and without recording, each the best of ``--repeats`` runs (the
+machine may be shared). Prints figures; asserts nothing. Run with
+``.venv/bin/python benchmarks/bench_trial.py [--compression zstd] [--repeats N] [--no-bag]``
+(MCAP chunk compression; ``--no-bag`` times only the trial without a bag, what a Monte
+Carlo campaign flies).
 """
 
 from __future__ import annotations
@@ -27,18 +30,28 @@ def main() -> None:
     """Print the figures."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
     parser.add_argument('--compression', choices=('none', 'zstd'), default='none')
-    compression = parser.parse_args().compression
+    parser.add_argument('--repeats', type=int, default=1,
+                        help='runs of each trial; the fastest is reported (default 1)')
+    parser.add_argument('--no-bag', action='store_true',
+                        help='time only the trial without a bag')
+    args = parser.parse_args()
+    compression = args.compression
     settings = dict(sim_config=CONFIG / 'auv_sim.yaml',
                     guidance_config=CONFIG / 'larc_guidance.yaml',
                     controller_config=CONFIG / 'larc_dynamics_ctrl.yaml')
+    bare = min((run_trial(TrialSettings(**settings))  # type: ignore[arg-type]
+                for _ in range(args.repeats)), key=lambda result: result.wall_s)
+    print(f'600 s trial, no bag:      {bare.wall_s:6.2f} s  '
+          f'({bare.real_time_factor:5.0f}x real time, {bare.wall_s / bare.steps * 1e6:.1f} '
+          'us per step of plant + guidance + controller)')
+    if args.no_bag:
+        return
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / 'arc'
-        bare = run_trial(TrialSettings(**settings))  # type: ignore[arg-type]
-        recorded = run_trial(TrialSettings(bag=bag, compression=compression,
-                                           **settings))  # type: ignore[arg-type]
-        print(f'600 s trial, no bag:      {bare.wall_s:6.2f} s  '
-              f'({bare.real_time_factor:5.0f}x real time, {bare.wall_s / bare.steps * 1e6:.1f} '
-              'us per step of plant + guidance + controller)')
+        recorded = min((run_trial(TrialSettings(bag=bag, compression=compression,
+                                                overwrite=True,
+                                                **settings))  # type: ignore[arg-type]
+                        for _ in range(args.repeats)), key=lambda result: result.wall_s)
         print(f'600 s trial, full bag:    {recorded.wall_s:6.2f} s  '
               f'({recorded.real_time_factor:5.0f}x real time); recording '
               f'{recorded.record_s:.2f} s for {recorded.messages} messages')
