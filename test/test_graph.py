@@ -20,6 +20,7 @@ from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.cli import compare_main
 import numpy as np
 import pytest
+from routes import write_twelve_second_route
 import yaml
 
 pytestmark = pytest.mark.slow  # whole trials or nodes over DDS: seconds each
@@ -208,18 +209,8 @@ def test_a_node_that_dies_is_named_with_its_status_and_log(short_configs, tmp_pa
 
 def _vehicle_route(short_configs, tmp_path) -> Path:
     """Write a 12 s route in a 2 m cage: flown on the wall clock, so kept short."""
-    config = tmp_path / 'vehicle_config'
-    config.mkdir()
-    guidance = short_configs['guidance'].read_text()
-    for old, new in (('spiral_duration: 20.0', 'spiral_duration: 8.0'),
-                     ('helix_duration: 40.0', 'helix_duration: 4.0'),
-                     ('cage_radius: 9.7', 'cage_radius: 2.0')):
-        assert old in guidance
-        guidance = guidance.replace(old, new)
-    (config / 'larc_guidance.yaml').write_text(guidance)
-    for name in ('auv_sim.yaml', 'larc_dynamics_ctrl.yaml'):
-        (config / name).write_text((ROOT / 'config' / name).read_text())
-    return config
+    return write_twelve_second_route(short_configs, tmp_path / 'vehicle_config',
+                                     disturbed=False)
 
 
 @pytest.mark.orchestration

@@ -14,6 +14,7 @@ import subprocess
 from ilc_learner.trial import read_trial
 import numpy as np
 import pytest
+from routes import write_twelve_second_route
 from test_odometry_faults import recorded
 
 # Whole trials over DDS: tens of seconds each.
@@ -38,17 +39,8 @@ def _run_sil(*args: str, domain: int) -> subprocess.CompletedProcess:
 @pytest.fixture(scope='module')
 def route(short_configs, tmp_path_factory) -> Path:
     """Return a config directory of a 12 s route in a 2 m cage, disturbed from t = 0."""
-    config = tmp_path_factory.mktemp('faults_route')
-    guidance = short_configs['guidance'].read_text()
-    for old, new in (('spiral_duration: 20.0', 'spiral_duration: 8.0'),
-                     ('helix_duration: 40.0', 'helix_duration: 4.0'),
-                     ('cage_radius: 9.7', 'cage_radius: 2.0')):
-        assert old in guidance
-        guidance = guidance.replace(old, new)
-    (config / 'larc_guidance.yaml').write_text(guidance)
-    for name in ('auv_sim.yaml', 'larc_dynamics_ctrl.yaml'):
-        (config / name).write_text((short_configs['dir'] / name).read_text())
-    return config
+    return write_twelve_second_route(short_configs, tmp_path_factory.mktemp('faults_route'),
+                                     disturbed=True)
 
 
 def test_faulted_lockstep_flies_the_embedded_runners_faulted_loop(route, tmp_path):
