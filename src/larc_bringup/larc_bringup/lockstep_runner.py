@@ -10,7 +10,9 @@ the plant keeps the last command, as the lockstep simulator node does. It is det
 much faster than real time, and flies the lockstep graph's trajectory bit for bit
 (:func:`as_received`); its bag is the graph's (:mod:`larc_bringup.lockstep_recording`). With
 ``collect=True`` it also keeps, in memory, the trial the learner would read from that bag
-(:class:`TrialCollector`), so a campaign learns without bags on disk.
+(:class:`TrialCollector`), so a campaign learns without bags on disk. The references are
+functions of the route and the stamp alone, computed once per process for all the flights on
+one route (:class:`RouteReferences`).
 """
 
 from __future__ import annotations
@@ -134,7 +136,8 @@ def run_trial(settings: TrialSettings,
             estimates_period=inputs.controller.estimates_period,
             diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances,
             custom_data=latency_custom_data(sim))
-    collector = TrialCollector() if collect else None
+    references = route_references(trajectory)
+    collector = TrialCollector(references) if collect else None
     report_every = max(1, steps // 100)
     try:
         for k in range(steps + 1):
@@ -142,8 +145,8 @@ def run_trial(settings: TrialSettings,
             truth = plant.state()
             measured = truth if noise is None else noise.apply(truth)
             # What the graph's nodes read from their messages, so that both executors fly
-            # the same numbers (see as_received).
-            received, reference, t_step = as_received(measured, trajectory)
+            # the same numbers (see as_received); the reference from the route's table.
+            received, reference, t_step = references.as_received(measured)
             published = (measured,)
             g = out = None
             if faults is not None:
@@ -168,7 +171,7 @@ def run_trial(settings: TrialSettings,
                 recorder.record_step(t, published, reference, g, out, plant.disturbance_at(t))
                 record_s += time.perf_counter() - t_rec
             if collector is not None:
-                collector.record_step(t, published, reference, g, measured, received)
+                collector.record_step(stamp_ns(t), published, g, measured, received)
             if progress is not None and k and (k % report_every == 0 or k == steps):
                 progress(t, trajectory.duration)
             if k < steps:
@@ -208,29 +211,37 @@ class TrialCollector:
     reference's fields, :func:`as_received`); :meth:`trial` pairs them with the reader's own
     code (:func:`ilc_learner.trial.trial_from_messages`), so both trials are equal bit for
     bit, odometry faults included.
+
+    The references are the route's: it keeps their stamps and takes the samples from the
+    route's table (:meth:`RouteReferences.recorded`) when it builds the trial, computed once
+    for every flight on the route.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, references: RouteReferences) -> None:
+        self._route = references
         self._odometry: list[tuple[int, VehicleState | None]] = []
-        self._references: list[tuple[int, ReferenceSample]] = []
+        self._reference_stamps: list[int] = []
         self._feedforward: list[tuple[int, tuple[float, ...]]] = []
 
-    def record_step(self, t: float, published: Sequence[VehicleState],
-                    reference: ReferenceSample, guidance: GuidanceOutput | None,
-                    measured: VehicleState, received: VehicleState) -> None:
+    def record_step(self, stamp: int, published: Sequence[VehicleState],
+                    guidance: GuidanceOutput | None, measured: VehicleState,
+                    received: VehicleState) -> None:
         """
-        Keep the step at ``t`` [s], as :meth:`LockstepRecorder.record_step` records it.
+        Keep the step stamped ``stamp`` [ns], as :meth:`LockstepRecorder.record_step` records it.
 
-        ``published`` is the odometry the simulator published this step, ``reference`` the
-        reference sample, ``guidance`` the guidance step or None; ``received`` is
-        ``measured``'s odometry as read (:func:`as_received`), reused when it is published.
+        ``published`` is the odometry the simulator published this step and ``measured``
+        the odometry of the step's time, whose message reads as ``received``
+        (:func:`as_received`), reused when it is published; ``guidance`` is the guidance
+        step or None. The step's reference is the route's at ``stamp``.
         """
         # The plant raises before a state turns non-finite, so no message is a NaN one.
-        self._odometry.extend(
-            (stamp_ns(state.t), received if state is measured else received_odometry(state))
-            for state in published)
-        stamp = stamp_ns(t)
-        self._references.append((stamp, received_reference(reference)))
+        if len(published) == 1 and published[0] is measured:
+            self._odometry.append((stamp, received))
+        else:
+            self._odometry.extend(
+                (stamp_ns(state.t), received if state is measured else received_odometry(state))
+                for state in published)
+        self._reference_stamps.append(stamp)
         if guidance is not None:
             self._feedforward.append((stamp, guidance.feedforward))
 
@@ -245,8 +256,10 @@ class TrialCollector:
             ``source``.
 
         """
-        return trial_from_messages(self._odometry, self._references, self._feedforward,
-                                   source=source, duration=duration)
+        recorded = self._route.recorded
+        return trial_from_messages(
+            self._odometry, [(stamp, recorded(stamp)) for stamp in self._reference_stamps],
+            self._feedforward, source=source, duration=duration)
 
 
 def as_received(measured: VehicleState, trajectory: Trajectory
@@ -258,10 +271,106 @@ def as_received(measured: VehicleState, trajectory: Trajectory
     as ``sec + nanosec * 1e-9``, or as ``ns * 1e-9`` by the trajectory publisher's clock and
     the controller's step), attitudes are quaternions. Taking the same round trips here keeps
     the runner's trajectory bit-identical to the lockstep graph's (``doc/embedded.md``).
+    :meth:`RouteReferences.as_received` returns the same, its reference from the table.
     """
     ns = stamp_ns(measured.t)
-    sample = trajectory.sample(min(ns * 1e-9, trajectory.duration))
-    return received_odometry(measured), received_reference(sample), ns * 1e-9
+    return received_odometry(measured), reference_at(trajectory, ns), ns * 1e-9
+
+
+def reference_at(trajectory: Trajectory, ns: int) -> ReferenceSample:
+    """
+    Return the reference guidance reads at ROS time ``ns`` [ns], the trial time's in lockstep.
+
+    The trajectory publisher samples its clock ``ns * 1e-9`` [s] (held at the route's end)
+    and publishes the sample; guidance reads it back (:func:`received_reference`).
+    """
+    return received_reference(trajectory.sample(min(ns * 1e-9, trajectory.duration)))
+
+
+class RouteReferences:
+    """
+    One route's references by stamp, as guidance receives them and as the learner reads them.
+
+    Every flight on a route samples the same reference at the same stamps and takes it
+    through the same message round trips, so the values are functions of the route and the
+    stamp alone; a campaign flies ARC, LARC k = 1..K, RC and PID on one route and computes
+    them once (:func:`route_references`). Each value is computed by :func:`reference_at` the
+    first time a stamp is asked for and then kept, so a table serves bit for bit what the
+    uncached round trips give.
+
+    Memory: two ``ReferenceSample`` of about 0.7 kB per stamp asked for, about 90 MB for a
+    600 s route at dt = 0.01 s when both are kept (a trial with ``collect``).
+    """
+
+    def __init__(self, trajectory: Trajectory) -> None:
+        self.key = route_key(trajectory)
+        self._trajectory = trajectory
+        self._received: dict[int, ReferenceSample] = {}
+        self._recorded: dict[int, ReferenceSample] = {}
+
+    def __len__(self) -> int:
+        """Return the stamps whose received reference is kept."""
+        return len(self._received)
+
+    def received(self, ns: int) -> ReferenceSample:
+        """Return the reference guidance reads at ROS time ``ns`` (:func:`reference_at`)."""
+        sample = self._received.get(ns)
+        if sample is None:
+            sample = self._received[ns] = reference_at(self._trajectory, ns)
+        return sample
+
+    def recorded(self, ns: int) -> ReferenceSample:
+        """
+        Return the reference of ``ns`` as the learner decodes it from the run's bag.
+
+        The recorder writes the received reference's fields (:meth:`received`) and the
+        reader reads them back: a second round trip, not the first one's value (the
+        quaternion's normalisation moves the last bits of about half the samples).
+        """
+        sample = self._recorded.get(ns)
+        if sample is None:
+            sample = self._recorded[ns] = received_reference(self.received(ns))
+        return sample
+
+    def as_received(self, measured: VehicleState
+                    ) -> tuple[VehicleState, ReferenceSample, float]:
+        """Return :func:`as_received` of ``measured`` on this route, bit for bit."""
+        ns = stamp_ns(measured.t)
+        return received_odometry(measured), self.received(ns), ns * 1e-9
+
+
+def route_key(trajectory: Trajectory) -> tuple[str, str, float]:
+    """
+    Return what identifies a route's references: its kind, ``trajectory_id`` and duration [s].
+
+    ``trajectory_id`` hashes the whole definition (kind, geometry, waypoints, smoothing), so
+    two routes with one key sample the same reference at every trial time.
+    """
+    return type(trajectory).__qualname__, trajectory.trajectory_id, trajectory.duration
+
+
+_ROUTE_REFERENCES: RouteReferences | None = None
+
+
+def route_references(trajectory: Trajectory) -> RouteReferences:
+    """
+    Return this process's table of ``trajectory``'s references, a new one for a new route.
+
+    One route is kept at a time: a trial on another route replaces the table, so a campaign
+    (its trials one route after another) holds at most one route's references. A trial keeps
+    the table it started with, so replacing it never changes a trial in flight.
+    """
+    global _ROUTE_REFERENCES
+    table = _ROUTE_REFERENCES
+    if table is None or table.key != route_key(trajectory):
+        table = _ROUTE_REFERENCES = RouteReferences(trajectory)
+    return table
+
+
+def forget_route_references() -> None:
+    """Drop this process's table of references (its memory; the next trial fills a new one)."""
+    global _ROUTE_REFERENCES
+    _ROUTE_REFERENCES = None
 
 
 def received_odometry(measured: VehicleState) -> VehicleState:

@@ -16,9 +16,19 @@ import shutil
 from ilc_learner.learning import learn, learn_from_trial
 from ilc_learner.trial import BagError, read_trial, Trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
-from larc_bringup.lockstep_runner import IN_MEMORY_SOURCE, run_trial, TrialResult
+from larc_bringup.lockstep_runner import (
+    as_received,
+    forget_route_references,
+    IN_MEMORY_SOURCE,
+    received_reference,
+    reference_at,
+    route_references,
+    run_trial,
+    TrialResult,
+)
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
 from larc_common.params import ParameterError
+from larc_common.state import VehicleState
 from larc_guidance.profile import (
     FeedforwardProfile,
     load_profile,
@@ -257,3 +267,62 @@ def test_a_profile_object_is_taken_as_it_is(configs: dict[str, Path]) -> None:
     profile = FeedforwardProfile(np.array([0.0, 30.0]), np.zeros((2, 3)),
                                  ProfileMetadata(iteration=1, trajectory_id=route))
     assert load_trial_inputs(settings(configs, profile=profile)).profile is profile
+
+
+def test_the_route_table_serves_the_uncached_round_trips_bit_for_bit(
+        configs: dict[str, Path]) -> None:
+    trajectory = load_trial_inputs(settings(configs)).trajectory
+    forget_route_references()
+    table = route_references(trajectory)
+    assert len(table) == 0
+    # The stamps of every step, the route's end and a stamp past it (held at the end).
+    for ns in (*range(0, 30_000_000_001, 10_000_000), 30_004_000_000):
+        received = table.received(ns)
+        assert received == reference_at(trajectory, ns)
+        assert table.received(ns) is received  # kept, not computed again
+        assert table.recorded(ns) == received_reference(received)
+    assert len(table) == 3002
+    state = VehicleState(t=12.34, eta=(1.0, 2.0, 3.0, 0.1, 0.2),
+                         nu=(0.5, 0.01, 0.02, 0.003, 0.004))
+    assert table.as_received(state) == as_received(state, trajectory)
+
+
+def test_one_route_is_kept_at_a_time(configs: dict[str, Path]) -> None:
+    route = load_trial_inputs(settings(configs)).trajectory
+    other = load_trial_inputs(settings(
+        configs, guidance_overrides={'trajectory.cage_radius': 8.5})).trajectory
+    table = route_references(route)
+    assert route_references(load_trial_inputs(settings(configs)).trajectory) is table
+    replaced = route_references(other)
+    assert replaced is not table and replaced.key != table.key
+    assert route_references(route) is not table  # the first route's table was dropped
+    forget_route_references()
+    assert len(route_references(route)) == 0
+
+
+@pytest.mark.slow
+def test_flights_on_a_warm_route_table_are_the_flights_on_a_cold_one(
+        configs: dict[str, Path], tmp_path: Path) -> None:
+    forget_route_references()
+    cold = run_trial(settings(configs, bag=tmp_path / 'cold'), collect=True)
+    assert cold.bag is not None
+    trajectory = load_trial_inputs(settings(configs)).trajectory
+    table = route_references(trajectory)
+    assert len(table) == cold.steps + 1
+    # RC warms the table as well; ARC then takes every reference from it, with and without
+    # a bag, and flies and collects what the cold flight did and its bag holds.
+    run_trial(settings(configs, controller_type='rc'))
+    warm = run_trial(settings(configs), collect=True)
+    warm_bag = run_trial(settings(configs, bag=tmp_path / 'warm'), collect=True)
+    assert route_references(trajectory) is table and len(table) == cold.steps + 1
+    from_bag = read_trial(cold.bag, duration=cold.simulated_s)
+    for result in (cold, warm, warm_bag):
+        assert_same_trial(collected(result), from_bag)
+        assert result.saturated_steps == cold.saturated_steps
+    assert warm_bag.bag is not None
+    assert_same_trial(read_trial(warm_bag.bag, duration=cold.simulated_s), from_bag)
+    # A flight on another route after this one is that route's flight on a cold table.
+    other = settings(configs, guidance_overrides={'trajectory.cage_radius': 8.5})
+    after = collected(run_trial(other, collect=True))
+    forget_route_references()
+    assert_same_trial(after, collected(run_trial(other, collect=True)))
