@@ -17,8 +17,10 @@ one route (:class:`RouteReferences`).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
+import gc
 import math
 from pathlib import Path
 import time
@@ -37,7 +39,7 @@ from larc_bringup.trial_inputs import (
 from larc_common import conversions as cv
 from larc_common import frames, topics
 from larc_common.stamps import NS_PER_S, seconds_from_sec_nanosec, stamp_ns, stamp_sec_nanosec
-from larc_common.state import VehicleState
+from larc_common.state import Eta, Nu, VehicleState
 from larc_dynamics_ctrl.config import controller_from_config
 from larc_guidance.ffc_los import FfcLosGuidance, GuidanceOutput
 from larc_guidance.messages import reference_fields, sample_from_reference_fields
@@ -219,7 +221,7 @@ class TrialCollector:
 
     def __init__(self, references: RouteReferences) -> None:
         self._route = references
-        self._odometry: list[tuple[int, VehicleState | None]] = []
+        self._odometry: list[tuple[int, float, Eta, Nu]] = []
         self._reference_stamps: list[int] = []
         self._feedforward: list[tuple[int, tuple[float, ...]]] = []
 
@@ -236,11 +238,11 @@ class TrialCollector:
         """
         # The plant raises before a state turns non-finite, so no message is a NaN one.
         if len(published) == 1 and published[0] is measured:
-            self._odometry.append((stamp, received))
+            self._odometry.append((stamp, received.t, received.eta, received.nu))
         else:
-            self._odometry.extend(
-                (stamp_ns(state.t), received if state is measured else received_odometry(state))
-                for state in published)
+            for state in published:
+                read = received if state is measured else received_odometry(state)
+                self._odometry.append((stamp_ns(state.t), read.t, read.eta, read.nu))
         self._reference_stamps.append(stamp)
         if guidance is not None:
             self._feedforward.append((stamp, guidance.feedforward))
@@ -257,9 +259,32 @@ class TrialCollector:
 
         """
         recorded = self._route.recorded
-        return trial_from_messages(
-            self._odometry, [(stamp, recorded(stamp)) for stamp in self._reference_stamps],
-            self._feedforward, source=source, duration=duration)
+        with cyclic_gc_paused():
+            return trial_from_messages(
+                [(stamp, VehicleState(t, eta, nu)) for stamp, t, eta, nu in self._odometry],
+                [(stamp, recorded(stamp)) for stamp in self._reference_stamps],
+                self._feedforward, source=source, duration=duration)
+
+
+@contextmanager
+def cyclic_gc_paused() -> Iterator[None]:
+    """
+    Pause Python's cyclic garbage collector inside the block, and restore its state after.
+
+    Building a trial allocates a few objects per message (the states, the pairs, the rows:
+    about 300 000 for a 600 s trial) that all survive until the end, none of them in a
+    reference cycle. Each such allocation burst set off two or three full collections, each
+    traversing every object of the process (the route's table among them, 0.13-0.2 s each):
+    0.3-0.4 s of a 0.9 s build that could free nothing. Reference counting still frees
+    everything the block drops; what the collector would have found waits for its next run.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def as_received(measured: VehicleState, trajectory: Trajectory
