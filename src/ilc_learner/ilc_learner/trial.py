@@ -11,7 +11,9 @@ from __future__ import annotations
 from bisect import bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 import math
+from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
@@ -274,9 +276,11 @@ def trial_from_messages(odometry: Sequence[tuple[int, VehicleState | None]],
         raise BagError(f'{source} holds {len(odometry)} odometry and {len(reference_samples)} '
                        'reference messages; a trial needs both throughout')
     # Out of order or twice: sorting by header stamp is stable and the dict keeps the last
-    # value of a key, so one message per stamp, the last recorded.
-    odometry = list(dict(sorted(odometry, key=lambda item: item[0])).items())
-    references = sorted(reference_samples, key=lambda item: item[0])
+    # value of a key, so one message per stamp, the last recorded. Strictly increasing stamps
+    # (a bag without faults, a trial kept in memory) are that order already.
+    if not all(a[0] < b[0] for a, b in pairwise(odometry)):
+        odometry = list(dict(sorted(odometry, key=itemgetter(0))).items())
+    references = sorted(reference_samples, key=itemgetter(0))
     origin = references[0][0]
 
     def since_origin(stamp: int) -> float:

@@ -5,7 +5,8 @@ import subprocess
 import sys
 
 from ilc_learner.cli import main
-from ilc_learner.trial import read_trial, Trial, TrialTopics
+from ilc_learner.trial import read_trial, Trial, trial_from_messages, TrialTopics
+from larc_common.state import VehicleState
 from larc_guidance.profile import FeedforwardProfile, load_profile
 from larc_guidance.trajectory import NetCageSpiral
 import numpy as np
@@ -131,3 +132,31 @@ def test_a_namespaced_bag_is_read_by_suffix_or_by_its_namespace(tmp_path: Path,
     assert '/auv7/auv/odometry (nav_msgs/msg/Odometry)' in line
     assert '/auv7/auv/reference (trajectory_msgs/msg/MultiDOFJointTrajectory)' in line
     assert '\n' not in line and not out.exists()
+
+
+def test_odometry_out_of_order_or_twice_pairs_as_in_order_with_the_last_recorded() -> None:
+    # Steps of 0.01 s on SHORT, the vehicle 0.1 m to starboard of the reference.
+    stamps = [k * 10_000_000 for k in range(201)]
+    references = [(stamp, SHORT.sample(stamp * 1e-9)) for stamp in stamps]
+
+    def state(stamp: int, dy: float) -> VehicleState:
+        p = SHORT.sample(stamp * 1e-9).position
+        return VehicleState(t=stamp * 1e-9, eta=(p[0], p[1] + dy, p[2], 0.0, 0.0),
+                            nu=(0.5, 0.0, 0.0, 0.0, 0.0))
+
+    in_order = [(stamp, state(stamp, 0.1)) for stamp in stamps]
+    expected = trial_from_messages(in_order, references, [], source='in order', duration=2.0)
+    # Reversed, with an earlier copy of two messages recorded first: the last recorded counts.
+    shuffled = [(stamps[50], state(stamps[50], 0.3)), (stamps[7], state(stamps[7], 0.3)),
+                *reversed(in_order)]
+    trial = trial_from_messages(shuffled, list(reversed(references)), [], source='shuffled',
+                                duration=2.0)
+    for name in ('t', 'position', 'reference_position', 'path_error', 'attitude_error'):
+        assert np.array_equal(getattr(trial, name), getattr(expected, name)), name
+    assert trial.t.size == 201
+    # And the last recorded copy is the one kept when it is the odd one.
+    late = [*in_order, (stamps[50], state(stamps[50], 0.3))]
+    kept = trial_from_messages(late, references, [], source='late', duration=2.0)
+    assert kept.position[50, 1] == pytest.approx(expected.position[50, 1] + 0.2, abs=1e-12)
+    assert np.array_equal(np.delete(kept.position, 50, axis=0),
+                          np.delete(expected.position, 50, axis=0))
