@@ -38,6 +38,9 @@ MAGIC = b'\x89MCAP0\r\n'
 _MESSAGE = struct.Struct('<BQHIQQ')
 """Message record: opcode, record length, channel id, sequence, log time, publish time [ns]."""
 _MESSAGE_FIELDS = 22  # the record length without the payload
+# The opcode as a plain int: an IntEnum member costs 0.09 us to look up and packs 0.08 us
+# slower, 15 % of a message's cost.
+_MESSAGE_OPCODE = int(Opcode.MESSAGE)
 _NO_MESSAGE = 2**64  # above every uint64 time: the start time of no message yet
 CHUNK_COMPRESSIONS = ('', 'zstd')
 """The MCAP chunk compressions the writer offers: none, or Zstandard (level 3, as mcap's)."""
@@ -86,10 +89,19 @@ class PackedMcapWriter:
         self._metadata_indexes: list[MetadataIndex] = []
         self.message_counts: dict[int, int] = {}
         """Messages per channel id, in the order of each channel's first message."""
-        self.message_start_time = _NO_MESSAGE
-        """The earliest log time written [ns]; ``2**64`` before the first message."""
-        self.message_end_time = 0
-        """The latest log time written [ns]."""
+        # The log time span of the chunks written; the open chunk's is _chunk_start/_end.
+        self._written_start = _NO_MESSAGE
+        self._written_end = 0
+
+    @property
+    def message_start_time(self) -> int:
+        """Return the earliest log time written [ns]; ``2**64`` before the first message."""
+        return min(self._written_start, self._chunk_start)
+
+    @property
+    def message_end_time(self) -> int:
+        """Return the latest log time written [ns]; 0 before the first message."""
+        return max(self._written_end, self._chunk_end)
 
     def start(self, profile: str, library: str) -> None:
         """Write the magic and the Header record (``profile`` ``'ros2'`` for rosbag2)."""
@@ -117,10 +129,7 @@ class PackedMcapWriter:
         """Append one Message record (sequence 0) to the open chunk; times in ns."""
         counts = self.message_counts
         counts[channel_id] = counts.get(channel_id, 0) + 1
-        if log_time < self.message_start_time:
-            self.message_start_time = log_time
-        if log_time > self.message_end_time:
-            self.message_end_time = log_time
+        # The file's time span follows from the chunks' (message_start_time).
         if log_time < self._chunk_start:
             self._chunk_start = log_time
         if log_time > self._chunk_end:
@@ -130,7 +139,7 @@ class PackedMcapWriter:
         if index is None:
             index = self._index[channel_id] = []
         index += (log_time, len(chunk))
-        chunk += _MESSAGE.pack(Opcode.MESSAGE, _MESSAGE_FIELDS + len(data), channel_id, 0,
+        chunk += _MESSAGE.pack(_MESSAGE_OPCODE, _MESSAGE_FIELDS + len(data), channel_id, 0,
                                log_time, publish_time)
         chunk += data
         if len(chunk) > self._chunk_size:
@@ -210,6 +219,8 @@ class PackedMcapWriter:
             message_end_time=self._chunk_end,
             message_index_length=len(indexes), message_index_offsets=offsets,
             message_start_time=self._chunk_start, uncompressed_size=len(data)))
+        self._written_start = min(self._written_start, self._chunk_start)
+        self._written_end = max(self._written_end, self._chunk_end)
         self._chunk = bytearray()
         self._index = {}
         self._chunk_start = _NO_MESSAGE
