@@ -5,21 +5,25 @@ The trial is timed with and without recording, each the best of ``--repeats`` ru
 machine may be shared). Prints figures; asserts nothing. Run with
 ``.venv/bin/python benchmarks/bench_trial.py [--compression zstd] [--repeats N] [--no-bag]``
 (MCAP chunk compression; ``--no-bag`` times only the trial without a bag, what a Monte
-Carlo campaign flies).
+Carlo campaign flies), or with ``--campaign`` for the flights of one Monte Carlo trial on
+the seed's route, each with ``collect`` as ``montecarlo.sh`` flies them: ARC, LARC k = 1 on
+the profile learned in memory from ARC's trial, RC and PID, then ARC and LARC k = 1 again
+(the first flight of a process on a route is the only one that samples it).
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 import tempfile
 import time
 
-from ilc_learner.learning import learn
-from ilc_learner.trial import read_trial
-from ilc_learner.update import QFilter
+from ilc_learner.learning import learn, learn_from_trial
+from ilc_learner.trial import read_trial, Trial
+from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.lockstep_runner import run_trial
-from larc_bringup.trial_inputs import TrialSettings
+from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 
@@ -34,11 +38,16 @@ def main() -> None:
                         help='runs of each trial; the fastest is reported (default 1)')
     parser.add_argument('--no-bag', action='store_true',
                         help='time only the trial without a bag')
+    parser.add_argument('--campaign', action='store_true',
+                        help="time a Monte Carlo trial's flights (collect, no bag)")
     args = parser.parse_args()
     compression = args.compression
     settings = dict(sim_config=CONFIG / 'auv_sim.yaml',
                     guidance_config=CONFIG / 'larc_guidance.yaml',
                     controller_config=CONFIG / 'larc_dynamics_ctrl.yaml')
+    if args.campaign:
+        campaign(TrialSettings(**settings))  # type: ignore[arg-type]
+        return
     bare = min((run_trial(TrialSettings(**settings))  # type: ignore[arg-type]
                 for _ in range(args.repeats)), key=lambda result: result.wall_s)
     print(f'600 s trial, no bag:      {bare.wall_s:6.2f} s  '
@@ -74,6 +83,34 @@ def main() -> None:
               config=CONFIG / 'larc_guidance.yaml', gain=0.35, q_filter=QFilter('unity'),
               dt=0.01, force=False)
         print(f'one learning update, bag to profile: {time.perf_counter() - start:.2f} s')
+
+
+def campaign(arc: TrialSettings) -> None:
+    """Print the wall time of each flight of a Monte Carlo trial, ``collect=True``, no bag."""
+    trajectory = load_trial_inputs(arc).trajectory
+    flights: list[tuple[str, float]] = []
+
+    def fly(label: str, settings: TrialSettings) -> Trial:
+        start = time.perf_counter()
+        result = run_trial(settings, collect=True)
+        flights.append((label, time.perf_counter() - start))
+        assert result.trial is not None
+        return result.trial
+
+    for round_ in ('', ' again'):
+        trial = fly('ARC' + round_, arc)
+        # The update between ARC and LARC k = 1, at the seed's gain (what it costs, not the
+        # campaign's gain: the flights cost the same at any).
+        start = time.perf_counter()
+        profile, _ = learn_from_trial(trial, trajectory, None, gain=DEFAULT_GAIN,
+                                      q_filter=QFilter('unity'), dt=0.01)
+        flights.append(('learn k = 1 in memory' + round_, time.perf_counter() - start))
+        fly('LARC k = 1' + round_, replace(arc, profile=profile))
+        if not round_:
+            fly('RC', replace(arc, controller_type='rc'))
+            fly('PID', replace(arc, controller_type='pid'))
+    for label, wall_s in flights:
+        print(f'{label:28s} {wall_s:6.2f} s')
 
 
 if __name__ == '__main__':
