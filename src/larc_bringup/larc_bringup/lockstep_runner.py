@@ -323,8 +323,9 @@ class RouteReferences:
     first time a stamp is asked for and then kept, so a table serves bit for bit what the
     uncached round trips give.
 
-    Memory: two ``ReferenceSample`` of about 0.7 kB per stamp asked for, about 90 MB for a
-    600 s route at dt = 0.01 s when both are kept (a trial with ``collect``).
+    Memory: about 0.9 kB a sample kept, 53 MB for the received references of a 600 s route
+    at dt = 0.01 s and as much again for the decoded ones (kept by a trial with ``collect``,
+    whose collector no longer holds copies of its own: its peak rises from 182 to 222 MB).
     """
 
     def __init__(self, trajectory: Trajectory) -> None:
