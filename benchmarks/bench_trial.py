@@ -3,12 +3,14 @@ Wall time of one 600 s trial of the embedded runner and of the learner on its ba
 
 The trial is timed with and without recording, each the best of ``--repeats`` runs (the
 machine may be shared). Prints figures; asserts nothing. Run with
-``.venv/bin/python benchmarks/bench_trial.py [--compression zstd] [--repeats N] [--no-bag]``
-(MCAP chunk compression; ``--no-bag`` times only the trial without a bag, what a Monte
-Carlo campaign flies), or with ``--campaign`` for the flights of one Monte Carlo trial on
-the seed's route, each with ``collect`` as ``montecarlo.sh`` flies them: ARC, LARC k = 1 on
-the profile learned in memory from ARC's trial, RC and PID, then ARC and LARC k = 1 again
-(the first flight of a process on a route is the only one that samples it).
+``.venv/bin/python benchmarks/bench_trial.py [--compression zstd] [--repeats N] [--no-bag]
+[--collect]`` (MCAP chunk compression; ``--no-bag`` times only the trial without a bag, what
+a Monte Carlo campaign flies; ``--collect`` keeps each trial in memory, as it does; the
+first trial of the process, the only one that samples the route, is reported apart), or
+with ``--campaign`` for the flights of one Monte Carlo trial on the seed's route, each with
+``collect`` as ``montecarlo.sh`` flies them: ARC, LARC k = 1 on the profile learned in
+memory from ARC's trial, RC and PID, then ARC and LARC k = 1 again (the first flight of a
+process on a route is the only one that samples it).
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ def main() -> None:
                         help='runs of each trial; the fastest is reported (default 1)')
     parser.add_argument('--no-bag', action='store_true',
                         help='time only the trial without a bag')
+    parser.add_argument('--collect', action='store_true',
+                        help='keep the trial in memory as a campaign does (collect=True)')
     parser.add_argument('--campaign', action='store_true',
                         help="time a Monte Carlo trial's flights (collect, no bag)")
     args = parser.parse_args()
@@ -48,8 +52,12 @@ def main() -> None:
     if args.campaign:
         campaign(TrialSettings(**settings))  # type: ignore[arg-type]
         return
-    bare = min((run_trial(TrialSettings(**settings))  # type: ignore[arg-type]
-                for _ in range(args.repeats)), key=lambda result: result.wall_s)
+    # The first flight of a process on a route samples it; the others take its references
+    # from the route's table (lockstep_runner.RouteReferences), so both are reported.
+    first, *others = [run_trial(TrialSettings(**settings),  # type: ignore[arg-type]
+                                collect=args.collect) for _ in range(max(2, args.repeats))]
+    bare = min(others, key=lambda result: result.wall_s)
+    print(f'600 s trial, no bag, first on the route: {first.wall_s:6.2f} s')
     print(f'600 s trial, no bag:      {bare.wall_s:6.2f} s  '
           f'({bare.real_time_factor:5.0f}x real time, {bare.wall_s / bare.steps * 1e6:.1f} '
           'us per step of plant + guidance + controller)')
@@ -59,7 +67,8 @@ def main() -> None:
         bag = Path(tmp) / 'arc'
         recorded = min((run_trial(TrialSettings(bag=bag, compression=compression,
                                                 overwrite=True,
-                                                **settings))  # type: ignore[arg-type]
+                                                **settings),  # type: ignore[arg-type]
+                                  collect=args.collect)
                         for _ in range(args.repeats)), key=lambda result: result.wall_s)
         print(f'600 s trial, full bag:    {recorded.wall_s:6.2f} s  '
               f'({recorded.real_time_factor:5.0f}x real time); recording '
