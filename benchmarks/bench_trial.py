@@ -3,23 +3,29 @@ Wall time of one 600 s trial of the embedded runner and of the learner on its ba
 
 The trial is timed with and without recording, each the best of ``--repeats`` runs (the
 machine may be shared). Prints figures; asserts nothing. Run with
-``.venv/bin/python benchmarks/bench_trial.py [--compression zstd] [--repeats N] [--no-bag]``
-(MCAP chunk compression; ``--no-bag`` times only the trial without a bag, what a Monte
-Carlo campaign flies).
+``.venv/bin/python benchmarks/bench_trial.py [--compression zstd] [--repeats N] [--no-bag]
+[--collect]`` (MCAP chunk compression; ``--no-bag`` times only the trial without a bag, what
+a Monte Carlo campaign flies; ``--collect`` keeps each trial in memory, as it does; the
+first trial of the process, the only one that samples the route, is reported apart), or
+with ``--campaign`` for the flights of one Monte Carlo trial on the seed's route, each with
+``collect`` as ``montecarlo.sh`` flies them: ARC, LARC k = 1 on the profile learned in
+memory from ARC's trial, RC and PID, then ARC and LARC k = 1 again (the first flight of a
+process on a route is the only one that samples it).
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 import tempfile
 import time
 
-from ilc_learner.learning import learn
-from ilc_learner.trial import read_trial
-from ilc_learner.update import QFilter
+from ilc_learner.learning import learn, learn_from_trial
+from ilc_learner.trial import read_trial, Trial
+from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.lockstep_runner import run_trial
-from larc_bringup.trial_inputs import TrialSettings
+from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 
@@ -34,13 +40,24 @@ def main() -> None:
                         help='runs of each trial; the fastest is reported (default 1)')
     parser.add_argument('--no-bag', action='store_true',
                         help='time only the trial without a bag')
+    parser.add_argument('--collect', action='store_true',
+                        help='keep the trial in memory as a campaign does (collect=True)')
+    parser.add_argument('--campaign', action='store_true',
+                        help="time a Monte Carlo trial's flights (collect, no bag)")
     args = parser.parse_args()
     compression = args.compression
     settings = dict(sim_config=CONFIG / 'auv_sim.yaml',
                     guidance_config=CONFIG / 'larc_guidance.yaml',
                     controller_config=CONFIG / 'larc_dynamics_ctrl.yaml')
-    bare = min((run_trial(TrialSettings(**settings))  # type: ignore[arg-type]
-                for _ in range(args.repeats)), key=lambda result: result.wall_s)
+    if args.campaign:
+        campaign(TrialSettings(**settings))  # type: ignore[arg-type]
+        return
+    # The first flight of a process on a route samples it; the others take its references
+    # from the route's table (lockstep_runner.RouteReferences), so both are reported.
+    first, *others = [run_trial(TrialSettings(**settings),  # type: ignore[arg-type]
+                                collect=args.collect) for _ in range(max(2, args.repeats))]
+    bare = min(others, key=lambda result: result.wall_s)
+    print(f'600 s trial, no bag, first on the route: {first.wall_s:6.2f} s')
     print(f'600 s trial, no bag:      {bare.wall_s:6.2f} s  '
           f'({bare.real_time_factor:5.0f}x real time, {bare.wall_s / bare.steps * 1e6:.1f} '
           'us per step of plant + guidance + controller)')
@@ -50,7 +67,8 @@ def main() -> None:
         bag = Path(tmp) / 'arc'
         recorded = min((run_trial(TrialSettings(bag=bag, compression=compression,
                                                 overwrite=True,
-                                                **settings))  # type: ignore[arg-type]
+                                                **settings),  # type: ignore[arg-type]
+                                  collect=args.collect)
                         for _ in range(args.repeats)), key=lambda result: result.wall_s)
         print(f'600 s trial, full bag:    {recorded.wall_s:6.2f} s  '
               f'({recorded.real_time_factor:5.0f}x real time); recording '
@@ -74,6 +92,34 @@ def main() -> None:
               config=CONFIG / 'larc_guidance.yaml', gain=0.35, q_filter=QFilter('unity'),
               dt=0.01, force=False)
         print(f'one learning update, bag to profile: {time.perf_counter() - start:.2f} s')
+
+
+def campaign(arc: TrialSettings) -> None:
+    """Print the wall time of each flight of a Monte Carlo trial, ``collect=True``, no bag."""
+    trajectory = load_trial_inputs(arc).trajectory
+    flights: list[tuple[str, float]] = []
+
+    def fly(label: str, settings: TrialSettings) -> Trial:
+        start = time.perf_counter()
+        result = run_trial(settings, collect=True)
+        flights.append((label, time.perf_counter() - start))
+        assert result.trial is not None
+        return result.trial
+
+    for round_ in ('', ' again'):
+        trial = fly('ARC' + round_, arc)
+        # The update between ARC and LARC k = 1, at the seed's gain (what it costs, not the
+        # campaign's gain: the flights cost the same at any).
+        start = time.perf_counter()
+        profile, _ = learn_from_trial(trial, trajectory, None, gain=DEFAULT_GAIN,
+                                      q_filter=QFilter('unity'), dt=0.01)
+        flights.append(('learn k = 1 in memory' + round_, time.perf_counter() - start))
+        fly('LARC k = 1' + round_, replace(arc, profile=profile))
+        if not round_:
+            fly('RC', replace(arc, controller_type='rc'))
+            fly('PID', replace(arc, controller_type='pid'))
+    for label, wall_s in flights:
+        print(f'{label:28s} {wall_s:6.2f} s')
 
 
 if __name__ == '__main__':
