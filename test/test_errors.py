@@ -12,8 +12,10 @@ from auv_sim_node.stepping import LockstepTimeoutError
 from ilc_learner import cli as learn_cli
 from ilc_learner.learning import LearnError
 from ilc_learner.trial import BagError
-from larc_bringup import cli
+from larc_bringup import cli, montecarlo_cli
+from larc_bringup.executors import ExecutorError
 from larc_bringup.graph import GraphError
+from larc_bringup.montecarlo import FlightFailedError
 from larc_common.conversions import FrameError
 from larc_common.errors import UserError
 from larc_common.files import OutputExistsError, OutputPathError
@@ -31,6 +33,7 @@ USER_ERRORS = {
     BagError: ValueError, LearnError: ValueError, PlantError: RuntimeError,
     LockstepTimeoutError: RuntimeError, GraphError: RuntimeError,
     OdometryTimeoutError: RuntimeError, CdrLayoutError: ValueError, BagRecoveryError: ValueError,
+    ExecutorError: RuntimeError, FlightFailedError: RuntimeError,
 }
 # Errors built from data, not from a message; each is a subclass of a user error above.
 STRUCTURED_ERRORS = {MissingParametersError: ParameterError}
@@ -92,6 +95,8 @@ CLIS = [
                  id='campaign'),
     pytest.param('compare', cli.compare_main, cli, '_resolve_backend', ['--out', 'c'],
                  id='compare'),
+    pytest.param('montecarlo', montecarlo_cli.main, montecarlo_cli, 'check_campaign',
+                 ['--trials', '1', '--out', 'mc'], id='montecarlo'),
     pytest.param('plant_demo', demo.main, demo, 'run_demo',
                  ['--config', str(CONFIG / 'auv_sim.yaml'), '--out', 'demo'], id='plant_demo'),
 ]

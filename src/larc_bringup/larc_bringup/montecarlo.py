@@ -186,7 +186,7 @@ def _settings(spec: CampaignSpec, draw: TrialDraw, controller: str,
         actuator_time_constant=draw.actuator_time_constant)
 
 
-class FlightFailedError(Exception):
+class FlightFailedError(UserError, RuntimeError):
     """A flight that yields no score; the message is the reason the campaign records."""
 
 

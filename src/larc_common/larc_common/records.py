@@ -57,14 +57,15 @@ def slot_init(cls: type[_T]) -> type[_T]:
     # Generated as dataclasses does: one assignment per field, no loop to pay for.
     body = ''.join(f'        {setter}(self, {name})\n'
                    for setter, name in zip(setters, names, strict=True)) or '        pass\n'
-    source = (f'def make({", ".join(setters)}):\n'
-              f'    def __init__(self, {", ".join(names)}):\n{body}'
+    setter_list, name_list = ', '.join(setters), ', '.join(names)
+    source = (f'def make({setter_list}):\n'
+              f'    def __init__(self, {name_list}):\n{body}'
               '    return __init__\n')
     namespace: dict[str, Any] = {}
     exec(source, {}, namespace)  # our own text, built from the field names
     init = namespace['make'](*(cls.__dict__[name].__set__ for name in names))
     init.__qualname__ = f'{cls.__qualname__}.__init__'
     init.__module__ = cls.__module__
-    init.__doc__ = f'Store the fields of {cls.__name__} ({", ".join(names)}).'
+    init.__doc__ = f'Store the fields of {cls.__name__} ({name_list}).'
     cls.__init__ = init  # type: ignore[method-assign]
     return cls

@@ -257,3 +257,18 @@ def test_a_stop_signal_is_taken_between_callbacks_with_the_context_still_up(
     assert seen == ['callback went on after the signal', ('acks', True, adapters.ACK_WAIT_S)]
     assert signal.getsignal(signal.SIGINT) is before
     assert not rclpy.ok()
+
+
+@pytest.mark.slow
+def test_a_node_that_ends_itself_exits_without_waiting(monkeypatch) -> None:
+    # The trajectory publisher ends the trial by exiting: on the wall clock the plant flies
+    # on while it waits, so only a stop signal waits for the readers.
+    graph = pytest.importorskip('ros_graph_helpers')
+    waited: list = []
+    monkeypatch.setattr(adapters, 'await_acknowledgements',
+                        lambda node, limit_s: waited.append(limit_s) or [])
+    with graph.claimed_domain(228) as domain:
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        adapters.run_node('until_test', lambda: Node('until_test'), until=lambda node: True)
+    assert waited == []
