@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import as_completed, Executor
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 import functools
 import math
 from pathlib import Path
@@ -49,6 +49,7 @@ from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
 from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
 from larc_guidance.config import GUIDANCE_NODE, GUIDANCE_SCHEMA
 from larc_guidance.profile import FeedforwardProfile, save_profile
+from larc_guidance.trajectory import Trajectory
 import numpy as np
 import yaml
 
@@ -237,16 +238,16 @@ def fly_trial_set(spec: CampaignSpec, index: int) -> dict[str, Any]:
     def bag(label: str) -> Path | None:
         return None if trial_dir is None else trial_dir / label
 
-    duration: float | None = None
+    trajectory: Trajectory | None = None  # the drawn route, as every flight flies it
     arc_trial: Trial | None = None
     for controller in spec.flies:
         if controller == 'larc':
             continue
         settings = _settings(spec, draw, controller, bag=bag(controller))
         try:
-            if duration is None:
-                duration = load_trial_inputs(settings).trajectory.duration
-            trial, score = _fly(settings, (spec.window_start, duration))
+            if trajectory is None:
+                trajectory = load_trial_inputs(settings).trajectory
+            trial, score = _fly(settings, (spec.window_start, trajectory.duration))
         except (FlightFailedError, UserError) as exc:
             failed.append({'controller': controller.upper(), 'reason': _reason(exc)})
             continue
@@ -254,8 +255,8 @@ def fly_trial_set(spec: CampaignSpec, index: int) -> dict[str, Any]:
         if controller == 'arc':
             arc_trial = trial
             if 'larc' in spec.flies:
-                results['LARC'] = _learning(spec, draw, arc_trial, duration, bag, trial_dir,
-                                            failed)
+                results['LARC'] = _learning(spec, draw, arc_trial, trajectory, bag,
+                                            trial_dir, failed)
     if 'larc' in spec.flies and arc_trial is None:
         results['LARC'] = []
         failed.append({'controller': 'LARC', 'k': 1,
@@ -308,13 +309,12 @@ def _reason(exc: BaseException) -> str:
     return f'refused: {exc}'
 
 
-def _learning(spec: CampaignSpec, draw: TrialDraw, previous_trial: Trial, duration: float,
-              bag: Callable[[str], Path | None], trial_dir: Path | None,
-              failed: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def _learning(spec: CampaignSpec, draw: TrialDraw, previous_trial: Trial,
+              trajectory: Trajectory, bag: Callable[[str], Path | None],
+              trial_dir: Path | None, failed: list[dict[str, Any]]) -> list[dict[str, Any]]:
     curve: list[dict[str, Any]] = []
     profile: FeedforwardProfile | None = None
-    trajectory = load_trial_inputs(_settings(spec, draw, 'arc')).trajectory
-    window = (spec.window_start, duration)
+    window = (spec.window_start, trajectory.duration)
     for k in range(1, spec.iterations + 1):
         try:
             profile, _ = learn_from_trial(
@@ -454,8 +454,3 @@ def goals(summary: Mapping[str, Any]) -> dict[str, Any]:
         met = value <= target if name == 'worst_step' else value >= target
         result[name] = {'target': target, 'value': value, 'met': bool(met)}
     return result
-
-
-def with_bags(spec: CampaignSpec, out: Path) -> CampaignSpec:
-    """Return ``spec`` keeping each trial's bags and profiles under ``out/bags``."""
-    return replace(spec, bags=out / 'bags')
