@@ -92,3 +92,14 @@ larc_controller:
       kd: [0.0, 0.0, 0.0]           # [N s^2/m, N m s^2/rad, N m s^2/rad]
       tracking_time_constant: [0.5108, 0.02537, 0.02706]  # [s] back-calculation T_t = T_i
       filter_bandwidth: 10.0        # [rad/s] derivative filter
+
+    # Loop latency: the command acts command_delay_steps control steps late, through a
+    # first-order actuator lag. ARC and RC predict the state their command will meet (their
+    # model over the commands in flight); PID, without a model, has K_P lowered to keep
+    # gain_margin at the latency (SIMC K_I). The simulator's latency is set apart (auv_sim.yaml);
+    # run_sil.sh, campaign.sh and compare.sh tell the controllers the simulator's unless
+    # --latency-unknown. On a vehicle, set the measured latency here. doc/controller.md, sec. 8.
+    latency:
+      command_delay_steps: 0        # [steps of control_period]
+      actuator_time_constant: 0.0   # [s] 0.0 = no lag
+      gain_margin: 1.5              # [-] PID only

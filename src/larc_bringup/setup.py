@@ -14,7 +14,6 @@ setup(
         ('share/' + package_name + '/doc', glob('doc/*.md')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
-        ('share/' + package_name + '/config/latency_rated', glob('config/latency_rated/*.yaml')),
     ],
     install_requires=['setuptools', 'numpy>=1.26', 'matplotlib>=3.6', 'rosbags>=0.11'],
     python_requires='>=3.10',

@@ -23,6 +23,7 @@ from larc_common.frames import Vector3
 from larc_common.params import ParameterError, ParamSpec, ParamValue, required
 from larc_dynamics_ctrl.controller import DynamicController
 from larc_dynamics_ctrl.identification import RlsSettings
+from larc_dynamics_ctrl.latency import LatencyPredictor, LoopLatency
 from larc_dynamics_ctrl.laws import (
     AdaptiveRobustLaw,
     PidLaw,
@@ -38,6 +39,7 @@ from larc_dynamics_ctrl.model import (
     PARAMETER_UNITS,
     ParameterSet,
 )
+from larc_dynamics_ctrl.tuning import pid_latency_rated
 
 NODE_NAME = 'larc_controller'
 
@@ -122,6 +124,13 @@ def _schema() -> tuple[ParamSpec, ...]:
                   'back-calculation anti-windup time constant T_t [s]', 1e-9, 1e6),
         ParamSpec('pid.filter_bandwidth', 10.0,
                   'bandwidth of the derivative filter [rad/s]', 1e-3, 1e4),
+        ParamSpec('latency.command_delay_steps', 0,
+                  'control steps between a wrench command and the step it starts acting '
+                  'over [steps]', 0, 1000),
+        ParamSpec('latency.actuator_time_constant', 0.0,
+                  "first-order lag of the actuators' output, 0.0 = none [s]", 0.0, 10.0),
+        ParamSpec('latency.gain_margin', 1.5,
+                  'PID: K_P lowered to keep this gain margin at the latency [-]', 1.0, 100.0),
     ]
     return tuple(specs)
 
@@ -142,7 +151,13 @@ class ControllerConfig:
     control_period, stale_timeout, diagnostics_period, estimates_period
         [s], see :data:`SCHEMA`.
     known, parameters, robust, rls, pid
-        The model and the settings of the three laws.
+        The model and the settings of the three laws; ``pid`` holds the gains flown, rated
+        for the latency when there is one.
+    latency
+        The loop latency the laws are configured for: ARC and RC predict it away, PID's
+        gains are rated for it (doc/controller.md, section 8).
+    pid_configured
+        The PID gains of the parameters, before the latency rating.
 
     """
 
@@ -156,6 +171,8 @@ class ControllerConfig:
     robust: RobustSettings
     rls: RlsSettings
     pid: PidSettings
+    latency: LoopLatency
+    pid_configured: PidSettings
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParamValue]) -> ControllerConfig:
@@ -200,15 +217,32 @@ class ControllerConfig:
             pid = PidSettings(kp=vectors['pid.kp'], ki=vectors['pid.ki'], kd=vectors['pid.kd'],
                               tracking_time_constant=vectors['pid.tracking_time_constant'],
                               filter_bandwidth=v['pid.filter_bandwidth'])
+            latency = LoopLatency(v['latency.command_delay_steps'],
+                                  v['latency.actuator_time_constant'])
         except ValueError as exc:
             raise ParameterError(f'invalid controller parameters: {exc}') from exc
         config = cls(controller_type=kind, control_period=v['control_period'],
                      stale_timeout=v['stale_timeout'],
                      diagnostics_period=v['diagnostics_period'],
                      estimates_period=v['estimates_period'], known=known,
-                     parameters=parameters, robust=robust, rls=rls, pid=pid)
+                     parameters=parameters, robust=robust, rls=rls,
+                     pid=_latency_rated(pid, known, parameters, latency,
+                                        v['control_period'], v['latency.gain_margin']),
+                     latency=latency, pid_configured=pid)
         config._check_sampled_data_limits()
         return config
+
+    def latency_summary(self) -> str:
+        """Return one line: the latency configured and what the law does about it."""
+        latency = self.latency
+        if not latency.present:
+            return 'no loop latency configured (latency.*): commands are taken to act at once'
+        told = (f'loop latency {latency.command_delay_steps} steps of {self.control_period:g} '
+                f's through a {latency.actuator_time_constant:g} s actuator lag: ')
+        if self.controller_type != 'pid':
+            return told + 'predicted (the state the command meets, by the model)'
+        kp = ', '.join(f'{k:.4g}' for k in self.pid.kp)
+        return told + f'PID gains rated for it, K_P = ({kp})'
 
     def _check_sampled_data_limits(self) -> None:
         dt = self.control_period
@@ -233,6 +267,33 @@ class ControllerConfig:
                     f'{dt!r} s): the loop would be unstable; lower the gain or the period')
 
 
+def _latency_rated(pid: PidSettings, known: KnownModel, parameters: ParameterSet,
+                   latency: LoopLatency, dt: float, gain_margin: float) -> PidSettings:
+    """
+    Return the PID gains to fly at ``latency``: the configured ones, ``K_P`` lowered by SIMC.
+
+    A channel whose ``K_P`` keeps ``gain_margin`` at the latency keeps all its gains; one
+    that does not takes SIMC's ``K_P = limit / gain_margin``, ``K_I`` and ``T_t = T_i``
+    (:func:`~larc_dynamics_ctrl.tuning.pid_latency_rated`).
+    """
+    if not latency.present:
+        return pid
+    rating = pid_latency_rated(known, parameters, pid.kp, dt=dt,
+                               delay_steps=latency.command_delay_steps,
+                               actuator_time_constant=latency.actuator_time_constant,
+                               gain_margin=gain_margin)
+    tuning = rating.tuning
+
+    def pick(configured: Vector3, rated: Vector3) -> Vector3:
+        lowered = rating.lowered
+        a, b, c = (r if low else x for x, r, low in zip(configured, rated, lowered, strict=True))
+        return (a, b, c)
+    return PidSettings(kp=pick(pid.kp, tuning.kp), ki=pick(pid.ki, tuning.ki), kd=pid.kd,
+                       tracking_time_constant=pick(pid.tracking_time_constant,
+                                                   tuning.integral_time),
+                       filter_bandwidth=pid.filter_bandwidth)
+
+
 def _three(name: str, value: Any) -> Vector3:
     if len(value) != 3:
         raise ParameterError(f'{name} needs 3 values (surge, pitch, yaw), got {len(value)}')
@@ -243,8 +304,10 @@ def build_law(config: ControllerConfig) -> VelocityLaw:
     """Return the law that ``config.controller_type`` selects, at its initial state."""
     if config.controller_type == 'pid':
         return PidLaw(config.pid)
+    predictor = LatencyPredictor(config.latency, config.known, config.control_period) \
+        if config.latency.present else None
     return AdaptiveRobustLaw(config.known, config.parameters, config.robust, config.rls,
-                             adaptive=config.controller_type == 'arc')
+                             adaptive=config.controller_type == 'arc', predictor=predictor)
 
 
 def controller_from_config(config: ControllerConfig) -> DynamicController:

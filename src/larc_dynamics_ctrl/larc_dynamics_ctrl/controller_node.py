@@ -77,6 +77,7 @@ class ControllerNode(Node):
         self.get_logger().info(
             f'{config.controller_type.upper()} velocity control, zero wrench after '
             f'{config.stale_timeout} s without odometry or setpoint')
+        self.get_logger().info(config.latency_summary())
         declared.log_defaults(self)
 
     def _on_odometry(self, msg: Odometry) -> None:

@@ -19,6 +19,7 @@ from typing import Protocol
 
 from larc_common.frames import Vector3
 from larc_dynamics_ctrl.identification import ParameterEstimator, RlsSettings
+from larc_dynamics_ctrl.latency import LatencyPredictor
 from larc_dynamics_ctrl.model import KnownModel, PARAMETER_NAMES, ParameterSet
 
 
@@ -152,14 +153,23 @@ class AdaptiveRobustLaw:
         Identifier settings; unused by RC.
     adaptive
         True for ARC, False for RC.
+    predictor
+        The loop latency's compensation (doc/controller.md, section 8), None for none: the
+        law then flies the predicted state towards the setpoint of the time its command
+        acts, shapes the command against the actuator lag, and the identifier regresses on
+        the actuator output that acted.
 
     """
 
     estimate_names: tuple[str, ...] = (*PARAMETER_NAMES, 'h_u', 'h_q', 'h_r')
 
     def __init__(self, known: KnownModel, parameters: ParameterSet, robust: RobustSettings,
-                 rls: RlsSettings, *, adaptive: bool = True) -> None:
+                 rls: RlsSettings, *, adaptive: bool = True,
+                 predictor: LatencyPredictor | None = None) -> None:
         self.known = known
+        self.predictor = predictor
+        self._horizon = 0.0 if predictor is None else \
+            predictor.latency.command_delay_steps * predictor.dt
         self.robust = robust
         self.adaptive = adaptive
         self.estimator = ParameterEstimator(known, parameters, rls) if adaptive else None
@@ -174,6 +184,8 @@ class AdaptiveRobustLaw:
         """Return to the nominal model, ``P(0)`` and ``h_hat(0)`` (RC: ``h_max``)."""
         if self.estimator is not None:
             self.estimator.reset()
+        if self.predictor is not None:
+            self.predictor.reset()
         self._h = self.robust.h_initial if self.adaptive else self.robust.h_max
         self._tau: Vector3 = (0.0, 0.0, 0.0)
         self._e_sat: Vector3 = (0.0, 0.0, 0.0)
@@ -183,6 +195,8 @@ class AdaptiveRobustLaw:
         """Restart the identifier's filters at the next sample."""
         if self.estimator is not None:
             self.estimator.restart()
+        if self.predictor is not None:
+            self.predictor.restart()
         self._e_sat = (0.0, 0.0, 0.0)
 
     @property
@@ -195,12 +209,19 @@ class AdaptiveRobustLaw:
                 dr_d: float) -> Vector3:
         """Return ``tau_a + tau_s`` of eqs. (11)-(13), unsaturated (N, N m, N m)."""
         estimator = self.estimator
+        predictor = self.predictor
         if estimator is not None:
-            t1, t2, t3 = self._tau
+            t1, t2, t3 = self._tau if predictor is None else predictor.acted
             estimator.update(dt, theta, u, v, w, q, r, t1, t2, t3)
-            c_u, d_u, d_uu, c_q, d_q, d_qq, c_r, d_r, d_rr = estimator.theta
+            model = estimator.theta
         else:
-            c_u, d_u, d_uu, c_q, d_q, d_qq, c_r, d_r, d_rr = self._nominal
+            model = self._nominal
+        if predictor is not None:
+            # Fly the state the command will meet, towards the setpoint of that time.
+            theta, u, q, r = predictor.predict(theta, u, v, w, q, r, model)
+            horizon = self._horizon
+            u_d, q_d, r_d = u_d + horizon * du_d, q_d + horizon * dq_d, r_d + horizon * dr_d
+        c_u, d_u, d_uu, c_q, d_q, d_qq, c_r, d_r, d_rr = model
         m11, m55, m66 = self._m
         sin_theta = math.sin(theta)
         # tau_a = M nu_d_dot - Phi Theta_hat - g0, eq. (12)
@@ -235,6 +256,8 @@ class AdaptiveRobustLaw:
                 sat3: bool) -> None:
         """Store the applied command for the identifier; integrate eq. (14a)."""
         self._tau = (tau1, tau2, tau3)
+        if self.predictor is not None:
+            self.predictor.push(tau1, tau2, tau3)
         if self.estimator is None:
             return
         # The bound estimate integrates over the step that just ended, with the error at its

@@ -7,8 +7,8 @@ SIMC (J. Process Control 13, 2003) gives the PI controller ``K_c = m / (tau_c + 
 ``T_i = min(tau1, 4 (tau_c + theta))`` and no derivative action. Decision: for a fair
 comparison ``K_P`` equals the ARC/RC ``K_D`` (same stiffness, same share of the sampled-data
 margin), which fixes ``tau_c + theta = m / K_D``; the anti-windup uses ``T_t = T_i``.
-Resulting gains and the derivative trial: doc/controller.md, section 4. The latency rating
-(:func:`latency_gain_limit`, :func:`latency_rated`): section 8.
+Resulting gains and the derivative trial: doc/controller.md, section 4. The PID's latency
+rating (:func:`latency_gain_limit`, :func:`pid_latency_rated`): section 8.
 """
 
 from __future__ import annotations
@@ -176,79 +176,59 @@ def latency_gain_limit(inertia: float, damping: float, *, dt: float, delay_steps
 
 
 @dataclass(frozen=True)
-class LatencyTuning:
+class PidLatencyRating:
     """
-    Gains rated for a design latency, per channel (u, q, r), and the limits behind them.
+    The PID's gains rated for a loop latency, per channel (u, q, r), and the limits behind.
 
     Attributes
     ----------
-    k_d, h_max, h_initial
-        ARC/RC feedback: the seed's, scaled by ``scale`` [N s/m, N m s/rad; N, N m].
-    scale
-        ``min(1, robust_limit / (gain_margin (K_D + h_max / delta)))`` per channel [-].
-    robust_limit
-        Loop gain ``K_D + h_max / delta`` at which the ARC/RC loop turns unstable.
-    pid
-        The PID's SIMC gains, with ``K_P = min(seed K_D, pid_limit / gain_margin)``.
-    pid_limit
+    tuning
+        SIMC gains with ``K_P = min(configured K_P, limit / gain_margin)``.
+    limit
         ``K_P`` at which the PI loop with SIMC's ``T_i(K_P)`` turns unstable.
+    lowered
+        Per channel, whether the configured ``K_P`` exceeded ``limit / gain_margin``.
 
     """
 
-    k_d: Vector3
-    h_max: Vector3
-    h_initial: Vector3
-    scale: Vector3
-    robust_limit: Vector3
-    pid: PiTuning
-    pid_limit: Vector3
+    tuning: PiTuning
+    limit: Vector3
+    lowered: tuple[bool, bool, bool]
 
 
-def latency_rated(known: KnownModel, parameters: ParameterSet, *, k_d: Vector3,
-                  h_max: Vector3, h_initial: Vector3, delta: float, dt: float,
-                  delay_steps: int, actuator_time_constant: float, gain_margin: float,
-                  operating_point: Vector3 = (DESIGN_SPEED, 0.0, DESIGN_YAW_RATE)
-                  ) -> LatencyTuning:
+def pid_latency_rated(known: KnownModel, parameters: ParameterSet, kp: Vector3, *, dt: float,
+                      delay_steps: int, actuator_time_constant: float, gain_margin: float,
+                      operating_point: Vector3 = (DESIGN_SPEED, 0.0, DESIGN_YAW_RATE)
+                      ) -> PidLatencyRating:
     """
-    Return the seed's gains rated for a latency: every loop keeps ``gain_margin``.
+    Return the PID's gains rated for a latency: every PI loop keeps ``gain_margin``.
 
-    Per channel, linearised at ``operating_point`` as in :func:`simc_pi`: the ARC/RC loop
-    gain inside the boundary layer, ``K_D + h_max / delta``, is scaled down (never up) to
-    ``latency_gain_limit(m, d_lin, compensated_damping=d_lin) / gain_margin``, its split
-    between ``K_D`` and the robust term kept; the PID's ``K_P`` (the seed's ``K_D``
-    otherwise) to its own PI loop's limit over the same margin, and ``K_I`` follows by SIMC.
-    Both limits scale with the inertia, so the small pitch and yaw inertias pay the latency.
+    PID has no model to predict the latency away with (ARC and RC do:
+    :mod:`larc_dynamics_ctrl.latency`), so its gains must respect the delayed loop's
+    stability limit. Per channel, linearised at ``operating_point`` as in :func:`simc_pi`,
+    ``K_P`` is lowered (never raised) to ``latency_gain_limit(..., integral_time=SIMC) /
+    gain_margin`` and ``K_I`` follows by SIMC's rule. The limit scales with the inertia, so
+    the small pitch and yaw inertias pay the latency.
     """
     if not gain_margin >= 1.0:
         raise ValueError(f'gain_margin must be >= 1, got {gain_margin!r}')
     nominal = parameters.nominal
-    out: dict[str, list[float]] = {name: [] for name in (
-        'k_d', 'h_max', 'h_initial', 'scale', 'robust_limit', 'kp', 'pid_limit')}
+    limits, rated = [], []
     for i, (m, x0) in enumerate(zip(known.inertia, operating_point, strict=True)):
         d_lin = nominal[3 * i + 1] + 2.0 * nominal[3 * i + 2] * abs(x0)
         tau1 = m / d_lin
-        robust_limit = latency_gain_limit(
-            m, d_lin, dt=dt, delay_steps=delay_steps,
-            actuator_time_constant=actuator_time_constant, compensated_damping=d_lin)
-        scale = min(1.0, robust_limit / (gain_margin * (k_d[i] + h_max[i] / delta)))
 
         def integral_time(gain: float, m: float = m, tau1: float = tau1) -> float:
             return min(tau1, 4.0 * m / gain)  # SIMC, as simc_pi
-        pid_limit = latency_gain_limit(
-            m, d_lin, dt=dt, delay_steps=delay_steps,
-            actuator_time_constant=actuator_time_constant, integral_time=integral_time)
-        out['k_d'].append(scale * k_d[i])
-        out['h_max'].append(scale * h_max[i])
-        out['h_initial'].append(scale * h_initial[i])
-        out['scale'].append(scale)
-        out['robust_limit'].append(robust_limit)
-        out['kp'].append(min(k_d[i], pid_limit / gain_margin))
-        out['pid_limit'].append(pid_limit)
+        limit = latency_gain_limit(m, d_lin, dt=dt, delay_steps=delay_steps,
+                                   actuator_time_constant=actuator_time_constant,
+                                   integral_time=integral_time)
+        limits.append(limit)
+        rated.append(min(kp[i], limit / gain_margin))
 
     def three(values: list[float]) -> Vector3:
         return (values[0], values[1], values[2])
-    return LatencyTuning(
-        k_d=three(out['k_d']), h_max=three(out['h_max']), h_initial=three(out['h_initial']),
-        scale=three(out['scale']), robust_limit=three(out['robust_limit']),
-        pid=simc_pi(known, parameters, three(out['kp']), operating_point=operating_point),
-        pid_limit=three(out['pid_limit']))
+    return PidLatencyRating(
+        tuning=simc_pi(known, parameters, three(rated), operating_point=operating_point),
+        limit=three(limits),
+        lowered=(rated[0] < kp[0], rated[1] < kp[1], rated[2] < kp[2]))

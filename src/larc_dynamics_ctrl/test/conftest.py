@@ -10,6 +10,7 @@ from auv_sim_node.hydrodynamics import derive_vehicle_parameters
 from auv_sim_node.plant import Plant
 from larc_dynamics_ctrl.controller import ControlOutput, DynamicController
 from larc_dynamics_ctrl.identification import RlsSettings
+from larc_dynamics_ctrl.latency import LatencyPredictor, LoopLatency
 from larc_dynamics_ctrl.laws import AdaptiveRobustLaw, PidLaw, PidSettings, RobustSettings
 from larc_dynamics_ctrl.model import KnownModel, ParameterSet
 import pytest
@@ -38,14 +39,17 @@ def parameter_set(factors: tuple[float, ...] = MISMATCH) -> ParameterSet:
 
 def make_controller(kind: str, parameters: ParameterSet | None = None,
                     robust: RobustSettings | None = None,
-                    rls: RlsSettings | None = None) -> DynamicController:
-    """ARC, RC or PID on the known model, seed gains unless given."""
+                    rls: RlsSettings | None = None,
+                    latency: LoopLatency | None = None) -> DynamicController:
+    """ARC, RC or PID on the known model, seed gains unless given; ARC, RC predict ``latency``."""
     if kind == 'pid':
         law: AdaptiveRobustLaw | PidLaw = PidLaw(PidSettings())
     else:
         law = AdaptiveRobustLaw(KNOWN, parameters or parameter_set(),
                                 robust or RobustSettings(), rls or RlsSettings(),
-                                adaptive=kind == 'arc')
+                                adaptive=kind == 'arc',
+                                predictor=None if latency is None
+                                else LatencyPredictor(latency, KNOWN, 0.01))
     return DynamicController(law, KNOWN, controller_type=kind)
 
 
@@ -80,14 +84,18 @@ class Flight:
 def fly(controller: DynamicController, duration: float, *, disturbance: bool = False,
         profile: Callable[[float], tuple[tuple[float, float, float],
                                          tuple[float, float, float]]] = cruise_profile,
-        settle: float = 20.0, dt: float = 0.01) -> Flight:
+        settle: float = 20.0, dt: float = 0.01, latency: LoopLatency | None = None) -> Flight:
     """
     Fly the true plant under ``controller`` along ``profile``, in lockstep as the graph does.
 
-    The seed's disturbance (eq. (23)) acts from t = 0 when ``disturbance`` is set.
+    The seed's disturbance (eq. (23)) acts from t = 0 when ``disturbance`` is set; the
+    plant's commands act with ``latency`` (None: at once).
     """
     (u0, q0, r0), _ = profile(0.0)
+    late = latency or LoopLatency()
     plant = Plant(TRUTH, dt=dt, nu0=(u0, 0.0, 0.0, q0, r0),
+                  command_delay_steps=late.command_delay_steps,
+                  actuator_time_constant=late.actuator_time_constant,
                   disturbance=CompositeDisturbance(onset=0.0) if disturbance else None)
     flight = Flight()
     for _ in range(round(duration / dt)):

@@ -1,17 +1,13 @@
-"""The latency rating of the gains: stability limits against the math and the plant core."""
+"""The loops' stability limits at a latency, against the math and the plant core."""
 
 from dataclasses import replace
 import math
-from pathlib import Path
 
-from auv_sim_node.hydrodynamics import derive_vehicle_parameters, rounded
+from auv_sim_node.hydrodynamics import derive_vehicle_parameters
 from auv_sim_node.plant import Plant
-from larc_common.params import load_parameters
-from larc_dynamics_ctrl.config import ControllerConfig, NODE_NAME, SCHEMA
-from larc_dynamics_ctrl.tuning import latency_gain_limit, latency_rated
+from larc_dynamics_ctrl.tuning import latency_gain_limit
 import pytest
 
-CONFIG = Path(__file__).resolve().parents[3] / 'config'
 DT = 0.01
 M = 0.050744  # pitch and yaw inertia [kg m^2]
 
@@ -60,36 +56,3 @@ def test_the_limit_is_where_the_simulated_yaw_loop_turns_unstable(factor: float)
         plant.step(0.0, 0.0, (vehicle.d_r - gain) * plant.nu[4])
     tail = abs(plant.nu[4])
     assert (tail < 1e-5) if factor < 1.0 else (tail > 1e-2)
-
-
-def _controller(path: Path) -> ControllerConfig:
-    return ControllerConfig.from_values(load_parameters(SCHEMA, path, NODE_NAME))
-
-
-def test_the_latency_rated_file_is_the_rating_of_the_shipped_gains() -> None:
-    shipped = _controller(CONFIG / 'larc_dynamics_ctrl.yaml')
-    rated = _controller(CONFIG / 'latency_rated' / 'larc_dynamics_ctrl.yaml')
-    r = shipped.robust
-    tuning = latency_rated(shipped.known, shipped.parameters, k_d=r.k_d, h_max=r.h_max,
-                           h_initial=r.h_initial, delta=r.delta, dt=shipped.control_period,
-                           delay_steps=2, actuator_time_constant=0.05, gain_margin=1.5)
-
-    def four(values: tuple[float, ...]) -> tuple[float, ...]:
-        return tuple(rounded(x, 4) for x in values)
-    assert rated.robust.k_d == four(tuning.k_d)
-    assert rated.robust.h_max == four(tuning.h_max)
-    assert rated.robust.h_initial == four(tuning.h_initial)
-    assert rated.pid.kp == four(tuning.pid.kp)
-    assert rated.pid.ki == four(tuning.pid.ki)
-    assert rated.pid.tracking_time_constant == four(tuning.pid.integral_time)
-    # Everything else is the shipped file's, and each loop keeps the margin of 1.5.
-    assert replace(rated, robust=shipped.robust, pid=shipped.pid) == shipped
-    for i in range(3):
-        slope = rated.robust.k_d[i] + rated.robust.h_max[i] / rated.robust.delta
-        assert slope <= tuning.robust_limit[i] / 1.5 * (1.0 + 1e-3)
-        assert rated.pid.kp[i] <= tuning.pid_limit[i] / 1.5 * (1.0 + 1e-3)
-    # The seed's surge loop nearly keeps its gains; pitch and yaw, with 1/89 of the surge
-    # inertia, pay the latency.
-    assert tuning.scale[0] > 0.9 and max(tuning.scale[1:]) < 0.35
-    for name in ('auv_sim.yaml', 'larc_guidance.yaml'):
-        assert (CONFIG / 'latency_rated' / name).read_text() == (CONFIG / name).read_text()

@@ -1,1 +1,0 @@
-../auv_sim.yaml

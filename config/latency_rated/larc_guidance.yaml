@@ -1,1 +1,0 @@
-../larc_guidance.yaml
