@@ -25,7 +25,9 @@ def test_compare_writes_table3_figures_and_bags(tmp_path: Path, short_configs,
     document = json.loads((out / 'table3.json').read_text())
     assert set(document) == {'window_s', 'plant', 'controllers'}
     assert document['plant'] == {'command_delay_steps': 0, 'command_delay_s': 0.0,
-                                 'actuator_time_constant_s': 0.0}
+                                 'actuator_time_constant_s': 0.0,
+                                 'controller_command_delay_steps': 0,
+                                 'controller_actuator_time_constant_s': 0.0}
     assert list(document['controllers']) == ['LARC', 'ARC', 'RC', 'PID']
     for entry in document['controllers'].values():
         assert set(entry) == {'mae', 'mse', 'bag'}
@@ -56,24 +58,35 @@ def test_compare_flies_and_states_the_latency_it_is_given(tmp_path: Path, short_
     common = ['--config-dir', str(short_configs['dir']), '--quiet', '--jobs', '1',
               '--controllers', 'pid', '--window', '0', '60']
     assert compare_main(['--out', str(tmp_path / 'prompt'), *common]) == 0
-    assert compare_main(['--out', str(tmp_path / 'late'), '--command-delay', '3',
-                         '--actuator-time-constant', '0.02', *common]) == 0
-    assert 'plant latency: command delay 3 steps (30 ms), actuator time constant 0.02 s' in \
-        capsys.readouterr().out
-    prompt, late = (json.loads((tmp_path / name / 'table3.json').read_text())
-                    for name in ('prompt', 'late'))
+    late_options = ['--command-delay', '3', '--actuator-time-constant', '0.02']
+    assert compare_main(['--out', str(tmp_path / 'late'), *late_options, *common]) == 0
+    told = ('plant latency: command delay 3 steps (30 ms), actuator time constant 0.02 s; the '
+            'controllers are configured for 3 steps and 0.02 s (ARC and RC predict it, PID is '
+            'rated for it)')
+    assert told in capsys.readouterr().out
+    assert compare_main(['--out', str(tmp_path / 'unknown'), *late_options,
+                         '--latency-unknown', *common]) == 0
+    assert 'the controllers are configured for none' in capsys.readouterr().out
+    prompt, late, unknown = (json.loads((tmp_path / name / 'table3.json').read_text())
+                             for name in ('prompt', 'late', 'unknown'))
     assert late['plant'] == {'command_delay_steps': 3, 'command_delay_s': pytest.approx(0.03),
-                             'actuator_time_constant_s': 0.02}
-    assert 'Plant latency: command delay 3 steps (30 ms), actuator time constant 0.02 s.' in \
-        (tmp_path / 'late' / 'table3.md').read_text()
+                             'actuator_time_constant_s': 0.02,
+                             'controller_command_delay_steps': 3,
+                             'controller_actuator_time_constant_s': 0.02}
+    assert unknown['plant'] == {**late['plant'], 'controller_command_delay_steps': 0,
+                                'controller_actuator_time_constant_s': 0.0}
+    assert 'Plant latency: command delay 3 steps (30 ms), actuator time constant 0.02 s; the ' \
+        'controllers are configured for 3 steps' in (tmp_path / 'late' / 'table3.md').read_text()
     for name, delay, lag in (('prompt', '0', '0.0'), ('late', '3', '0.02')):
         metadata = yaml.safe_load((tmp_path / name / 'bags' / 'pid' / 'metadata.yaml')
                                   .read_text())['rosbag2_bagfile_information']
         assert metadata['custom_data'] == {'auv_sim_node.command_delay_steps': delay,
                                            'auv_sim_node.actuator_time_constant': lag}
-    # The trial flew it: a late command tracks worse than a prompt one.
-    assert late['controllers']['PID']['mae']['total'] > \
-        prompt['controllers']['PID']['mae']['total']
+    # The trials flew it: the seed's PID gains, told nothing, track a late command worse than
+    # a prompt one, and the PID rated for it does better than they do.
+    totals = {name: document['controllers']['PID']['mae']['total']
+              for name, document in (('prompt', prompt), ('late', late), ('unknown', unknown))}
+    assert totals['unknown'] > totals['prompt'] and totals['late'] < totals['unknown'], totals
 
 
 @pytest.mark.slow

@@ -121,15 +121,15 @@ def test_a_real_time_trial_reports_its_latency_and_late_steps(short_configs, tmp
 @pytest.mark.orchestration
 def test_graph_flies_the_command_delay_and_the_actuator_lag_as_embedded(short_configs,
                                                                         tmp_path):
-    """The latency options reach the simulator node: the same trajectory, bit for bit."""
+    """The latency options reach the simulator and controller nodes: the same trajectory."""
     latency = ('--command-delay', '2', '--actuator-time-constant', '0.05')
     trials = {}
     for backend in ('ros', 'embedded'):
         result = _run_sil('--backend', backend, '--config-dir', str(short_configs['dir']),
                           *latency, '--out', str(tmp_path / backend), domain=66)
         assert result.returncode == 0, result.stderr[-3000:]
-        assert 'plant latency: command delay 2 steps (20 ms), actuator time constant 0.05 s' \
-            in result.stdout
+        assert 'plant latency: command delay 2 steps (20 ms), actuator time constant 0.05 s; ' \
+            'the controllers are configured for 2 steps and 0.05 s' in result.stdout
         trials[backend] = read_trial(tmp_path / backend)
         metadata = yaml.safe_load((tmp_path / backend / 'metadata.yaml').read_text())
         assert metadata['rosbag2_bagfile_information']['custom_data'] == {
@@ -141,6 +141,13 @@ def test_graph_flies_the_command_delay_and_the_actuator_lag_as_embedded(short_co
                       '--out', str(tmp_path / 'prompt'), domain=66)
     assert prompt.returncode == 0, prompt.stderr[-3000:]
     assert not np.array_equal(read_trial(tmp_path / 'prompt').position,
+                              trials['embedded'].position)
+    # Without the controllers' latency (ARC's predictor) the same plant flies otherwise.
+    unknown = _run_sil('--backend', 'embedded', '--config-dir', str(short_configs['dir']),
+                       *latency, '--latency-unknown', '--out', str(tmp_path / 'unknown'),
+                       domain=66)
+    assert unknown.returncode == 0, unknown.stderr[-3000:]
+    assert not np.array_equal(read_trial(tmp_path / 'unknown').position,
                               trials['embedded'].position)
 
 

@@ -26,10 +26,11 @@ from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.graph import GraphError, run_graph
 from larc_bringup.lockstep_runner import run_trial, TrialResult
 from larc_bringup.progress import TrialProgress
-from larc_bringup.report import reduction, table3, write_figures, write_table3
+from larc_bringup.report import latency_text, reduction, table3, write_figures, write_table3
 from larc_bringup.stack import CONFIG_FILES, CONTROLLER_PARAMS, ODOMETRY_TIMEOUT_S, StackSettings
 from larc_bringup.trial_inputs import (
     configured_controller_type,
+    controller_latency_overrides,
     latency_custom_data,
     latency_overrides,
     load_trial_inputs,
@@ -74,6 +75,10 @@ def _add_config_options(parser: argparse.ArgumentParser, model_error: float = 0.
     parser.add_argument('--actuator-time-constant', type=float, default=None, metavar='S',
                         help='simulator: first-order actuator lag [s] (0 = off), for every '
                              'trial; default: actuator_time_constant of auv_sim.yaml')
+    parser.add_argument('--latency-unknown', action='store_true',
+                        help="do not configure the controllers for the simulator's latency "
+                             '(by default ARC and RC predict it, PID is rated for it): keep '
+                             'latency.* of larc_dynamics_ctrl.yaml')
     parser.add_argument('--window', type=float, nargs=2, default=list(DEFAULT_WINDOW),
                         metavar=('T0', 'T1'),
                         help='metrics window of trial time [s] (the seed: from the '
@@ -205,11 +210,19 @@ def _check_inputs(args: argparse.Namespace, *, window: bool) -> TrialInputs:
 
 
 def plant_latency(inputs: TrialInputs) -> dict[str, float]:
-    """Return the loop latency the trials fly, as the reports state it."""
-    sim = inputs.sim
+    """
+    Return the loop latency the trials fly, and the one the controllers are configured for.
+
+    As the reports state them: ``command_delay_steps``, ``command_delay_s`` and
+    ``actuator_time_constant_s`` of the simulator, ``controller_command_delay_steps`` and
+    ``controller_actuator_time_constant_s`` of the controllers' ``latency.*``.
+    """
+    sim, latency = inputs.sim, inputs.controller.latency
     return {'command_delay_steps': sim.command_delay_steps,
             'command_delay_s': sim.command_delay_steps * sim.dt,
-            'actuator_time_constant_s': sim.actuator_time_constant}
+            'actuator_time_constant_s': sim.actuator_time_constant,
+            'controller_command_delay_steps': latency.command_delay_steps,
+            'controller_actuator_time_constant_s': latency.actuator_time_constant}
 
 
 def _controller(args: argparse.Namespace) -> str:
@@ -233,15 +246,13 @@ def _settings(args: argparse.Namespace, controller: str | None, profile: Path | 
         overwrite=args.force, model_error=args.model_error,
         sim_overrides=_fault_overrides(args),
         command_delay_steps=args.command_delay,
-        actuator_time_constant=args.actuator_time_constant)
+        actuator_time_constant=args.actuator_time_constant,
+        latency_known=not args.latency_unknown and not getattr(args, 'vehicle', False))
 
 
 def latency_line(latency: Mapping[str, float]) -> str:
     """Return the loop latency of :func:`plant_latency` in one line."""
-    steps, delay_ms = latency['command_delay_steps'], latency['command_delay_s'] * 1e3
-    lag = latency['actuator_time_constant_s']
-    return (f'plant latency: command delay {steps:g} steps ({delay_ms:g} ms), actuator time '
-            f'constant {lag:g} s')
+    return 'plant latency: ' + latency_text(latency)
 
 
 def _summary(label: str, result: TrialResult) -> str:
@@ -346,7 +357,10 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | N
     settings = StackSettings(
         config_dir=config, bag=bag, controller_type=inputs.controller.controller_type,
         profile=profile, vehicle=vehicle, real_time_factor=args.real_time_factor,
-        controller_overrides=model_error_overrides(controller_values, args.model_error),
+        controller_overrides={
+            **model_error_overrides(controller_values, args.model_error),
+            **({} if vehicle or args.latency_unknown
+               else controller_latency_overrides(inputs.sim))},
         sim_overrides={**latency_overrides(args.command_delay, args.actuator_time_constant),
                        **_fault_overrides(args)},
         bag_custom_data={} if vehicle else latency_custom_data(inputs.sim),

@@ -7,6 +7,7 @@ graph and of the real vehicle alike.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 import json
 from pathlib import Path
 from typing import Any
@@ -72,6 +73,27 @@ def table3(bags: dict[str, Path], out_dir: Path,
     return document, trials
 
 
+def latency_text(latency: Mapping[str, float]) -> str:
+    """
+    Return the loop latency of a ``plant`` entry, and what the controllers were told of it.
+
+    An entry written before the controllers had a ``latency`` block has no
+    ``controller_*`` keys; it is stated without them.
+    """
+    steps, delay_ms = latency['command_delay_steps'], latency['command_delay_s'] * 1e3
+    lag = latency['actuator_time_constant_s']
+    text = (f'command delay {steps:g} steps ({delay_ms:g} ms), actuator time constant '
+            f'{lag:g} s')
+    if 'controller_command_delay_steps' not in latency:
+        return text
+    told = (latency['controller_command_delay_steps'],
+            latency['controller_actuator_time_constant_s'])
+    if told == (0, 0.0):
+        return text + '; the controllers are configured for none'
+    return (text + f'; the controllers are configured for {told[0]:g} steps and {told[1]:g} '
+            's (ARC and RC predict it, PID is rated for it)')
+
+
 def table3_markdown(document: dict[str, Any]) -> str:
     """Render the seed's Table 3 layout with the seed's numbers beside ours."""
     ours = document['controllers']
@@ -92,10 +114,7 @@ def table3_markdown(document: dict[str, Any]) -> str:
               'Total is the plain sum of the five channels, as in the seed.']
     plant = document.get('plant')
     if plant is not None:
-        steps, delay_ms = plant['command_delay_steps'], plant['command_delay_s'] * 1e3
-        lag = plant['actuator_time_constant_s']
-        lines.append(f'Plant latency: command delay {steps:g} steps ({delay_ms:g} ms), '
-                     f'actuator time constant {lag:g} s.')
+        lines.append(f'Plant latency: {latency_text(plant)}.')
     if 'LARC' in ours and 'ARC' in ours:
         for kind, seed_cut in (('mae', 34.2), ('mse', 55.6)):
             cut = reduction(ours['LARC'][kind]['total'], ours['ARC'][kind]['total'])

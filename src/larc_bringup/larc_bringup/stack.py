@@ -93,7 +93,8 @@ class StackSettings:
         None: the simulator in lockstep (as fast as the nodes answer); a number: on the
         wall clock at that speed.
     controller_overrides
-        Controller parameters of this trial (the model error of a comparison).
+        Controller parameters of this trial: the model error of a comparison, and the loop
+        latency it is configured for (``latency.*``).
     sim_overrides
         Simulator parameters of this trial: the loop latency (``command_delay_steps``,
         ``actuator_time_constant``) and the odometry faults of the command line.

@@ -81,6 +81,11 @@ class TrialSettings:
     command_delay_steps, actuator_time_constant
         Loop latency of the simulated vehicle: the command acts this many whole steps late
         [steps], through a first-order actuator lag [s]; None keeps the simulator file's.
+    latency_known
+        Configure the controllers for the latency the simulator flies (their ``latency.*``
+        parameters, :func:`controller_latency_overrides`), as a vehicle's controller is
+        configured for its measured latency; False keeps the controller file's (a latency
+        the controllers do not know of, as a Monte Carlo draw's).
 
     """
 
@@ -98,6 +103,7 @@ class TrialSettings:
     guidance_overrides: Mapping[str, ParamValue] = field(default_factory=dict)
     command_delay_steps: int | None = None
     actuator_time_constant: float | None = None
+    latency_known: bool = False
 
 
 @dataclass(frozen=True)
@@ -181,6 +187,7 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
     configured = configured_controller_type(controller_values, settings.controller_config)
     controller = ControllerConfig.from_values({
         **controller_values, **model_error_overrides(controller_values, settings.model_error),
+        **(controller_latency_overrides(sim) if settings.latency_known else {}),
         'controller_type': settings.controller_type or configured})
     late = sim.faults.delay_steps * sim.dt
     if sim.faults.delay and late >= controller.stale_timeout:
@@ -333,6 +340,12 @@ def latency_overrides(command_delay_steps: int | None,
                                  '>= 0 s (0 disables the lag)')
         overrides['actuator_time_constant'] = float(actuator_time_constant)
     return overrides
+
+
+def controller_latency_overrides(sim: SimConfig) -> dict[str, ParamValue]:
+    """Return the controller parameters that configure it for the simulator's latency."""
+    return {'latency.command_delay_steps': sim.command_delay_steps,
+            'latency.actuator_time_constant': sim.actuator_time_constant}
 
 
 def model_error_overrides(controller_values: Mapping[str, ParamValue],
