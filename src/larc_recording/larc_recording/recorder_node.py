@@ -147,7 +147,8 @@ class RecorderNode(Node):
 
     def _on_message(self, spec: TopicSpec, data: bytes, info: Any) -> None:
         # One message per executor callback: rclpy's public API has no batched take, and
-        # raw subscriptions fail in the EventsExecutor. A lockstep stack can offer more than
+        # the Jazzy EventsExecutor fails on callbacks that take the MessageInfo, which the
+        # stop needs (_received_before_stop). A lockstep stack can offer more than
         # the recorder takes on a loaded machine: the progress reports keep the simulator
         # within max_recorder_lag of it, well inside the 10 s that RECORD_DEPTH holds.
         if _received_before_stop(info):
