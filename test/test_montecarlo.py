@@ -201,3 +201,25 @@ def test_bad_campaign_input_is_refused_in_one_line_and_writes_nothing(
     err = capsys.readouterr().err
     assert message in err and 'Traceback' not in err
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_a_latency_known_to_the_controllers_is_predicted_and_recorded(config_dir) -> None:
+    # The first trial of seed 0 whose draw is two steps late: the seed's gains fly it worse
+    # when they are not told of it (measured: total MAE 4.40 against 3.57 configured).
+    from larc_bringup.draws import draw_trial
+    from larc_bringup.montecarlo import base_scenario
+
+    base = base_scenario(config_dir)
+    index = next(i for i in range(20)
+                 if draw_trial(0, i, base).command_delay_steps == 2)
+    scores = {}
+    for known in (False, True):
+        spec = CampaignSpec(config_dir=config_dir, seed=0, iterations=0,
+                            controllers=('arc',), window_start=WINDOW_START,
+                            latency_known=known)
+        assert spec.describe()['latency_known'] is known
+        entry = fly_trial_set(spec, index)
+        assert entry['failed'] == []
+        scores[known] = entry['results']['ARC']['mae']
+    assert scores[True] < 0.9 * scores[False], scores

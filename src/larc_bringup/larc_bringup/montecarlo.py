@@ -95,6 +95,10 @@ class CampaignSpec:
         Directory for each trial's bags and profiles, or None to keep nothing on disk.
     dt
         Profile grid spacing [s] (the control step).
+    latency_known
+        Configure the controllers for each trial's drawn latency (ARC and RC predict it,
+        PID is rated for it), as a vehicle's are for its measured one; False (the default)
+        leaves it unknown to them, like the drawn damping.
 
     """
 
@@ -109,6 +113,7 @@ class CampaignSpec:
     q_filter: str = 'unity'
     bags: Path | None = None
     dt: float = 0.01
+    latency_known: bool = False
 
     def __post_init__(self) -> None:
         unknown = set(self.controllers) - set(CONTROLLERS)
@@ -131,7 +136,8 @@ class CampaignSpec:
                 'ranges': self.ranges.describe(),
                 'learning': {'gain': self.gain, 'lead_s': self.lead,
                              'q_filter': self.q_filter},
-                'bags': None if self.bags is None else str(self.bags)}
+                'bags': None if self.bags is None else str(self.bags),
+                'latency_known': self.latency_known}
 
 
 @functools.lru_cache(maxsize=4)
@@ -184,7 +190,8 @@ def _settings(spec: CampaignSpec, draw: TrialDraw, controller: str,
         bag=bag, sim_overrides=draw.sim_overrides(flight),
         guidance_overrides=draw.guidance_overrides(),
         command_delay_steps=draw.command_delay_steps,
-        actuator_time_constant=draw.actuator_time_constant)
+        actuator_time_constant=draw.actuator_time_constant,
+        latency_known=spec.latency_known)
 
 
 class FlightFailedError(UserError, RuntimeError):

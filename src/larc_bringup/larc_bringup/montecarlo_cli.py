@@ -65,6 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--bags', action='store_true',
                         help="keep every flight's bag and profile under DIR/bags "
                              '(about 120 MB per 600 s flight)')
+    parser.add_argument('--latency-known', action='store_true',
+                        help="configure the controllers for each trial's drawn latency (ARC "
+                             'and RC predict it, PID is rated for it); default: unknown to '
+                             'them, like the drawn damping')
     parser.add_argument('--quiet', action='store_true', help='no progress line')
     parser.add_argument('--force', action='store_true',
                         help='overwrite the outputs of an earlier campaign in DIR')
@@ -108,7 +112,8 @@ def main(argv: list[str] | None = None) -> int:
     spec = CampaignSpec(config_dir=args.config_dir.resolve(), seed=args.seed,
                         iterations=args.iterations, controllers=chosen,
                         window_start=args.window_start, gain=args.gain, lead=args.lead,
-                        bags=(out / BAGS).resolve() if args.bags else None)
+                        bags=(out / BAGS).resolve() if args.bags else None,
+                        latency_known=args.latency_known)
     start = time.perf_counter()
     try:
         check_output_directory(out, overwrite=True)

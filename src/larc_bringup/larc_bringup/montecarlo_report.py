@@ -39,8 +39,9 @@ def markdown(document: dict[str, Any]) -> str:
             summary['trials'], document['seed']),
         '',
         'Controllers {}, {} learning iterations; totals of Table 3 from {:g} s to the '
-        "route's end. Flown on {} in {:.1f} s.".format(
+        "route's end; the drawn latency {} the controllers. Flown on {} in {:.1f} s.".format(
             controllers, settings['iterations'], settings['window_start_s'],
+            'configures' if settings.get('latency_known') else 'is unknown to',
             document['executor'], document['wall_s']),
         '', '## Totals', '',
         '| controller | n | MAE median | MAE p10-p90 | MSE median | MSE p10-p90 |',

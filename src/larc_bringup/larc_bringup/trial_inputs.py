@@ -189,6 +189,12 @@ def load_trial_inputs(settings: TrialSettings) -> TrialInputs:
         **controller_values, **model_error_overrides(controller_values, settings.model_error),
         **(controller_latency_overrides(sim) if settings.latency_known else {}),
         'controller_type': settings.controller_type or configured})
+    if settings.latency_known and controller.latency.present \
+            and not math.isclose(controller.control_period, sim.dt, rel_tol=1e-9):
+        raise ParameterError(
+            f"the controller's control_period ({controller.control_period:g} s) is not the "
+            f"simulator's dt ({sim.dt:g} s), so the simulator's latency in steps would mean "
+            'another time to the controllers; set control_period to dt')
     late = sim.faults.delay_steps * sim.dt
     if sim.faults.delay and late >= controller.stale_timeout:
         raise ParameterError(

@@ -1,5 +1,6 @@
 """The trial's inputs: typed, validated, and refused before anything runs."""
 
+from dataclasses import replace
 from pathlib import Path
 
 from auv_sim_node.config import build_plant
@@ -72,3 +73,25 @@ def test_a_latency_no_plant_can_fly_is_refused(settings: dict[str, object],
                                                message: str) -> None:
     with pytest.raises(ParameterError, match=message):
         load_trial_inputs(TrialSettings(**{**FILES, **settings}))  # type: ignore[arg-type]
+
+
+def test_the_controllers_are_told_the_simulators_latency_only_when_asked() -> None:
+    late = TrialSettings(command_delay_steps=2, actuator_time_constant=0.05, **FILES)
+    unknown = load_trial_inputs(late).controller.latency
+    known = load_trial_inputs(replace(late, latency_known=True)).controller
+    assert not unknown.present
+    assert (known.latency.command_delay_steps, known.latency.actuator_time_constant) == (2, 0.05)
+    assert known.pid.kp[1] < known.pid_configured.kp[1]  # rated for it
+
+
+def test_a_latency_in_steps_of_another_period_is_refused(tmp_path: Path) -> None:
+    text = FILES['controller_config'].read_text()
+    old = 'control_period: 0.01 '
+    assert old in text
+    controller = tmp_path / 'larc_dynamics_ctrl.yaml'
+    controller.write_text(text.replace(old, 'control_period: 0.005 '))
+    settings = replace(TrialSettings(**FILES), controller_config=controller,
+                       command_delay_steps=2, latency_known=True)
+    refused = r'control_period \(0.005 s\) is not the simulator.s dt \(0.01 s\)'
+    with pytest.raises(ParameterError, match=refused):
+        load_trial_inputs(settings)

@@ -62,8 +62,8 @@ class LatencyPredictor:
 
     Per control step ``k``: :meth:`predict` takes the measured state, updates the
     disturbance estimate from the error of the last one-step prediction, and integrates the
-    model (explicit Euler at the control period ``dt``, sway, heave and the pitch rate's
-    kinematics held as measured except ``theta += q dt``) over the ``N`` commands in flight to
+    model (explicit Euler at the control period ``dt``; sway and heave held as measured, the
+    pitch advanced by ``theta' = q``) over the ``N`` commands in flight to
     ``t_k + N dt``, where the command computed now starts acting; :meth:`push` takes the
     saturated command and advances the actuator model by the step about to be flown.
     :attr:`acted` is the mean actuator output over the last step, what the identifier must
@@ -101,7 +101,8 @@ class LatencyPredictor:
             self._g = lag / dt * (1.0 - f)  # step mean of the lag's free response
         else:
             self._f = self._g = 0.0
-        # Time constant N dt, discretised as dt / (N dt + dt).
+        # Each step the estimate moves 1 / (N + 1) of the way to the miss (time constant
+        # N dt); a velocity miss times m / dt is in force units.
         self._gain = 1.0 / ((latency.command_delay_steps + 1) * dt)
         self.reset()
 
@@ -116,7 +117,6 @@ class LatencyPredictor:
         self._expected: Vector3 | None = None
         self._x: tuple[float, ...] = ()
         self._model: tuple[float, ...] = ()
-        self._a_end: Vector3 = _ZERO
 
     def restart(self) -> None:
         """
@@ -178,7 +178,6 @@ class LatencyPredictor:
             mean, a = self._mean(acting, a)
             du, dq, dr = self._rates(theta, u, v, w, q, r, model, mean)
             theta, u, q, r = theta + dt * q, u + dt * du, q + dt * dq, r + dt * dr
-        self._a_end = a
         return theta, u, q, r
 
     def push(self, tau1: float, tau2: float, tau3: float) -> None:
