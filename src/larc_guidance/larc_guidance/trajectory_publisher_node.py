@@ -3,8 +3,10 @@ ROS 2 node that publishes the desired trajectory: thin adapter over larc_guidanc
 
 It publishes ``auv/reference`` at ``rate`` with the trial time in ``time_from_start``, and
 the whole route once as ``auv/path`` (TRANSIENT_LOCAL). On sim time it answers every
-``/clock`` value on the rate's grid at once, so a simulator in lockstep never waits for a
-timer; on the ROS clock (a vehicle) a timer publishes. Without ``trial_start`` the trial
+``/clock`` value on the rate's grid at once, with the reference of the next grid point: the
+reference is a function of time alone, so guidance holds it when that step's odometry comes
+and the publisher is off the loop's serial chain (a fifth of a lockstep step). On the ROS
+clock (a vehicle) a timer publishes the reference of its time. Without ``trial_start`` the trial
 starts once ``start_after_subscribers`` subscriptions match and, with ``odometry_timeout``,
 the driver's first odometry is in. Past the route's end it stops publishing and, with
 ``exit_when_complete``, exits. Details: doc/guidance.md, section 3.
@@ -60,6 +62,10 @@ class TrajectoryPublisherNode(Node):
         rate = values['rate']
         assert isinstance(rate, float)
         self._period_ns = round(1e9 / rate)
+        # A step ahead only where the next clock value is known to the nanosecond: a period
+        # of whole nanoseconds (the simulator's stamps are k dt, rounded to the nanosecond).
+        self._ahead = abs(1e9 / rate - self._period_ns) < 1e-6
+        self._ahead_ns: int | None = None  # the clock value whose reference went out ahead
         self._next_ns: int | None = None  # the next clock value due on the rate grid
         if self.get_parameter('use_sim_time').value:
             self._timer = None
@@ -78,7 +84,18 @@ class TrajectoryPublisherNode(Node):
         if self._next_ns is not None and ns < self._next_ns:
             return  # between grid points, or a repeated clock value
         self._next_ns = ns + self._period_ns
-        self._publish_at(ns * 1e-9)
+        if not self._ahead:
+            self._publish_at(ns * 1e-9)
+            return
+        self._publish_at(ns * 1e-9, now_published=ns != self._ahead_ns)
+        if self._trial_clock.start is not None and not self._trial_clock.complete:
+            # The next grid point's reference, stamped and sampled as its tick would.
+            now = self._next_ns * 1e-9
+            t = self._trial_clock.ahead(now)
+            if t is not None:
+                self._reference_pub.publish(
+                    reference_msg(self._types, now, self._trajectory.sample(t)))
+                self._ahead_ns = self._next_ns
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -92,7 +109,8 @@ class TrajectoryPublisherNode(Node):
     def _on_tick(self) -> None:
         self._publish_at(self._now())
 
-    def _publish_at(self, now: float) -> None:
+    def _publish_at(self, now: float, *, now_published: bool = True) -> None:
+        """Tick the trial clock at ``now``; publish its reference unless told not to."""
         if self.complete or self._trial_clock.complete:
             return
         ready = self._reference_pub.get_subscription_count() >= self._start_after_subscribers
@@ -103,7 +121,7 @@ class TrajectoryPublisherNode(Node):
                 f'waiting for {self._start_after_subscribers} subscribers of auv/reference '
                 'before starting the trial', throttle_duration_sec=5.0)
         t = self._trial_clock.tick(now, ready)
-        if t is not None:
+        if t is not None and now_published:
             self._reference_pub.publish(
                 reference_msg(self._types, now, self._trajectory.sample(t)))
         elif self._trial_clock.complete:

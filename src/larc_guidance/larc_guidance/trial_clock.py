@@ -40,11 +40,22 @@ class TrialClock:
             if not ready:
                 return None
             self.start = now
-        t = now - self.start
-        if t < 0.0:
-            return None
-        if t > self.duration + _END_SLACK_S:
+        t = self.ahead(now)
+        if t is None and now - self.start > self.duration:
             self.complete = True
+        return t
+
+    def ahead(self, now: float) -> float | None:
+        """
+        Return the trial time the trial will have at ROS time ``now`` [s], changing nothing.
+
+        None before the start (or with none yet) and past the end. What :meth:`tick` would
+        return at ``now``, for a reference published before its time.
+        """
+        if self.start is None:
+            return None
+        t = now - self.start
+        if t < 0.0 or t > self.duration + _END_SLACK_S:
             return None
         return min(t, self.duration)
 

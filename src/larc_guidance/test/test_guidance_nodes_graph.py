@@ -69,10 +69,13 @@ def test_trajectory_publisher_follows_the_clock_and_latches_the_path(tmp_path: P
                 # A repeated clock value and one between grid points: no reference.
                 clock.publish(msgs.Clock(clock=_time(ns)))
                 clock.publish(msgs.Clock(clock=_time(ns + STEP_NS // 2)))
-            ros.spin_until(lambda ns=ns: ns in stamps(), f'the reference at {ns} ns',
-                           graph.REPLY_TIMEOUT_S)
+            # Each clock value brings the reference of the next one, before its time.
+            ros.spin_until(lambda ns=ns: ns + STEP_NS in stamps(),
+                           f'the reference at {ns + STEP_NS} ns', graph.REPLY_TIMEOUT_S)
         ros.spin_for(0.2)
-        assert stamps() == grid  # one per clock value, in order
+        # One per clock value, in order, each a step ahead: the first clock value brings
+        # its own reference and the next one's, every later one the next one's.
+        assert stamps() == [*grid, grid[-1] + STEP_NS]
         for reference in references:
             t = cv.seconds(reference.header.stamp)
             (point,) = reference.points
