@@ -9,13 +9,43 @@ the route.
 from __future__ import annotations
 
 from types import TracebackType
-from typing import TextIO
+from typing import TextIO, TypeVar
 
 STEPS = 10
 """Lines a trial writes where the stream is not a terminal: one per 10 % of the route."""
 
 
-class TrialProgress:
+_Line = TypeVar('_Line', bound='_LineInPlace')
+
+
+class _LineInPlace:
+    """One line on ``stream`` rewritten after a carriage return, cleared by :meth:`close`."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self.stream = stream
+        self._shown = 0  # characters of the line in place
+
+    def _show(self, line: str) -> None:
+        self.stream.write('\r' + line.ljust(self._shown))
+        self.stream.flush()
+        self._shown = len(line)
+
+    def close(self) -> None:
+        """Clear the line in place, so that what is printed next starts on a clean line."""
+        if self._shown:
+            self.stream.write('\r' + ' ' * self._shown + '\r')
+            self.stream.flush()
+            self._shown = 0
+
+    def __enter__(self: _Line) -> _Line:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        self.close()
+
+
+class TrialProgress(_LineInPlace):
     """
     The ``progress(t, duration)`` callback of a trial, reporting on ``stream``.
 
@@ -33,10 +63,9 @@ class TrialProgress:
     """
 
     def __init__(self, label: str, stream: TextIO, *, in_place: bool | None = None) -> None:
+        super().__init__(stream)
         self.label = label
-        self.stream = stream
         self.in_place = stream.isatty() if in_place is None else in_place
-        self._shown = 0  # characters of the line in place
         self._steps_done = 0
 
     def __call__(self, t: float, duration: float) -> None:
@@ -44,9 +73,7 @@ class TrialProgress:
         fraction = t / duration
         line = f'  {self.label}: {t:6.1f} / {duration:.1f} s ({100.0 * fraction:3.0f} %)'
         if self.in_place:
-            self.stream.write('\r' + line.ljust(self._shown))
-            self.stream.flush()
-            self._shown = len(line)
+            self._show(line)
             return
         # The runner reports on its step grid: t may fall a rounding error short of a tenth.
         steps_done = int(fraction * STEPS + 1e-6)
@@ -54,22 +81,7 @@ class TrialProgress:
             self._steps_done = steps_done
             print(line, file=self.stream, flush=True)
 
-    def close(self) -> None:
-        """Clear the line in place, so that what is printed next starts on a clean line."""
-        if self._shown:
-            self.stream.write('\r' + ' ' * self._shown + '\r')
-            self.stream.flush()
-            self._shown = 0
-
-    def __enter__(self) -> TrialProgress:
-        return self
-
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
-        self.close()
-
-
-class CampaignProgress:
+class CampaignProgress(_LineInPlace):
     """
     A campaign's progress: one line in place on a terminal, one line per trial in a log.
 
@@ -84,10 +96,9 @@ class CampaignProgress:
     """
 
     def __init__(self, stream: TextIO, log: TextIO | None = None) -> None:
-        self.stream = stream
+        super().__init__(stream)
         self.log = log
         self.in_place = stream.isatty()
-        self._shown = 0
 
     def trial(self, line: str, done: int, total: int, elapsed: float, failed: int) -> None:
         """Report a completed trial: its own ``line``, and the campaign's count so far."""
@@ -97,15 +108,6 @@ class CampaignProgress:
         status = (f'  {done}/{total} trials, {failed} with failed flights, {elapsed:.0f} s, '
                   f'about {left:.0f} s left')
         if self.in_place:
-            self.stream.write('\r' + status.ljust(self._shown))
-            self.stream.flush()
-            self._shown = len(status)
+            self._show(status)
         else:
             print(line, file=self.stream, flush=True)
-
-    def close(self) -> None:
-        """Clear the line in place."""
-        if self._shown:
-            self.stream.write('\r' + ' ' * self._shown + '\r')
-            self.stream.flush()
-            self._shown = 0
