@@ -349,7 +349,8 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | N
         return _summary(label, _run(args, label, controller, profile, bag, in_place))
     config: Path = args.config_dir
     # The ROS-free loader checks every file as the nodes will, before anything starts.
-    inputs = load_trial_inputs(_settings(args, controller, profile, None))
+    trial = _settings(args, controller, profile, None)
+    inputs = load_trial_inputs(trial)
     if args.force and bag.exists():
         shutil.rmtree(bag)
     controller_values = load_parameters(CONTROLLER_SCHEMA, config / 'larc_dynamics_ctrl.yaml',
@@ -359,8 +360,7 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | N
         profile=profile, vehicle=vehicle, real_time_factor=args.real_time_factor,
         controller_overrides={
             **model_error_overrides(controller_values, args.model_error),
-            **({} if vehicle or args.latency_unknown
-               else controller_latency_overrides(inputs.sim))},
+            **(controller_latency_overrides(inputs.sim) if trial.latency_known else {})},
         sim_overrides={**latency_overrides(args.command_delay, args.actuator_time_constant),
                        **_fault_overrides(args)},
         bag_custom_data={} if vehicle else latency_custom_data(inputs.sim),

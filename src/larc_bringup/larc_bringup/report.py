@@ -74,18 +74,11 @@ def table3(bags: dict[str, Path], out_dir: Path,
 
 
 def latency_text(latency: Mapping[str, float]) -> str:
-    """
-    Return the loop latency of a ``plant`` entry, and what the controllers were told of it.
-
-    An entry written before the controllers had a ``latency`` block has no
-    ``controller_*`` keys; it is stated without them.
-    """
+    """Return the loop latency of a ``plant`` entry, and what the controllers were told of it."""
     steps, delay_ms = latency['command_delay_steps'], latency['command_delay_s'] * 1e3
     lag = latency['actuator_time_constant_s']
     text = (f'command delay {steps:g} steps ({delay_ms:g} ms), actuator time constant '
             f'{lag:g} s')
-    if 'controller_command_delay_steps' not in latency:
-        return text
     told = (latency['controller_command_delay_steps'],
             latency['controller_actuator_time_constant_s'])
     if told == (0, 0.0):

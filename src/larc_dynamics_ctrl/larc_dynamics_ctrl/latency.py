@@ -56,6 +56,19 @@ class LoopLatency:
         return self.command_delay_steps > 0 or self.actuator_time_constant > 0.0
 
 
+def lag_coefficients(time_constant: float, dt: float) -> tuple[float, float]:
+    """
+    Return ``(f, g)`` of a first-order lag ``T`` over a step ``dt`` held input, exactly.
+
+    From output ``a`` under input ``c`` the step ends at ``c + (a - c) f`` and averages
+    ``c + (a - c) g``: ``f = exp(-dt / T)``, ``g = T (1 - f) / dt``; both 0 without a lag.
+    """
+    if time_constant <= 0.0:
+        return 0.0, 0.0
+    f = math.exp(-dt / time_constant)
+    return f, time_constant / dt * (1.0 - f)
+
+
 class LatencyPredictor:
     """
     Commands in flight, the lag's output and the state the next command will meet.
@@ -94,13 +107,7 @@ class LatencyPredictor:
         self._m = known.inertia
         self._wb = known.weight - known.buoyancy
         self._bg = known.restoring_moment
-        lag = latency.actuator_time_constant
-        if lag > 0.0:
-            f = math.exp(-dt / lag)
-            self._f = f
-            self._g = lag / dt * (1.0 - f)  # step mean of the lag's free response
-        else:
-            self._f = self._g = 0.0
+        self._f, self._g = lag_coefficients(latency.actuator_time_constant, dt)
         # Each step the estimate moves 1 / (N + 1) of the way to the miss (time constant
         # N dt); a velocity miss times m / dt is in force units.
         self._gain = 1.0 / ((latency.command_delay_steps + 1) * dt)

@@ -156,8 +156,7 @@ class AdaptiveRobustLaw:
     predictor
         The loop latency's compensation (doc/controller.md, section 8), None for none: the
         law then flies the predicted state towards the setpoint of the time its command
-        acts, shapes the command against the actuator lag, and the identifier regresses on
-        the actuator output that acted.
+        acts, and the identifier regresses on the actuator output that acted.
 
     """
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import math
 
 from larc_common.frames import Vector3
+from larc_dynamics_ctrl.latency import lag_coefficients
 from larc_dynamics_ctrl.model import KnownModel, ParameterSet
 import numpy as np
 
@@ -100,11 +101,7 @@ def _spectral_radius(inertia: float, damping: float, compensated_damping: float,
     exactly, as the simulator does); law ``tau = (d_hat - K) nu + I``,
     ``I_k+1 = I_k - K_I dt nu_k``. States: ``nu``, the lag output, ``I``, the queue.
     """
-    if actuator_time_constant > 0.0:
-        f = math.exp(-dt / actuator_time_constant)
-        g = actuator_time_constant / dt * (1.0 - f)  # step average of the lag's free response
-    else:
-        f = g = 0.0
+    f, g = lag_coefficients(actuator_time_constant, dt)
     n = 3 + delay_steps
     law = np.zeros(n)
     law[0], law[2] = compensated_damping - gain, 1.0

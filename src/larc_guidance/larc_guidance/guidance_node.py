@@ -14,7 +14,6 @@ Details: doc/guidance.md, section 3.
 
 from __future__ import annotations
 
-from collections import deque
 from typing import Any
 
 from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
@@ -32,14 +31,10 @@ from larc_guidance.ffc_los import FfcLosGuidance
 from larc_guidance.messages import sample_from_reference_msg
 from larc_guidance.odometry_order import OdometryOrder
 from larc_guidance.profile import load_profile
-from larc_guidance.trajectory import reference_for, ReferenceSample
+from larc_guidance.trajectory import KeptReferences, reference_for
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from trajectory_msgs.msg import MultiDOFJointTrajectory
-
-REFERENCES_KEPT = 4
-"""References guidance keeps, newest last: this step's and the next (sent a step ahead) and
-two more for odometry a little late on the wall clock."""
 
 
 class GuidanceNode(Node):
@@ -59,10 +54,7 @@ class GuidanceNode(Node):
         assert isinstance(max_age, float)
         self._max_age = max_age
         self._types = cv.message_types_from_rclpy()
-        # The newest references by stamp: the trajectory publisher on sim time sends each
-        # a step ahead, so the newest is often the next step's.
-        self._references: deque[tuple[int, float, ReferenceSample]] = deque(
-            maxlen=REFERENCES_KEPT)
+        self._references = KeptReferences()
         self._unserved: Odometry | None = None  # the newest odometry with no reference yet
         self._order = OdometryOrder()
 
@@ -86,13 +78,7 @@ class GuidanceNode(Node):
         reference = convert_or_warn(self, 'reference', sample_from_reference_msg, msg,
                                     (cv.FrameError, ValueError))
         if reference is not None:
-            stamp_ns = cv.nanoseconds(msg.header.stamp)
-            kept = self._references
-            if kept and stamp_ns == kept[-1][0]:
-                kept.pop()  # sent again: the last one counts
-            elif kept and stamp_ns < kept[-1][0]:
-                kept.clear()  # time went back (a restarted publisher): only the new one counts
-            kept.append((stamp_ns, *reference))
+            self._references.add(cv.nanoseconds(msg.header.stamp), *reference)
             unserved, self._unserved = self._unserved, None
             if unserved is not None:
                 self._serve(unserved)
@@ -113,7 +99,7 @@ class GuidanceNode(Node):
         if not self._references:
             self._unserved = msg
             return
-        _, stamp, sample = _reference_of(self._references, cv.nanoseconds(msg.header.stamp))
+        stamp, sample = self._references.for_stamp(cv.nanoseconds(msg.header.stamp))
         reference = reference_for(state.t, stamp, sample, self._max_age)
         if reference is None:
             self._unserved = msg
@@ -143,15 +129,6 @@ class GuidanceNode(Node):
             # epoch would move it): the controller matches its setpoints by it.
             message.header.stamp = msg.header.stamp
             publisher.publish(message)
-
-
-def _reference_of(kept: deque[tuple[int, float, ReferenceSample]],
-                  stamp_ns: int) -> tuple[int, float, ReferenceSample]:
-    """Return the newest reference stamped at or before ``stamp_ns``, else the oldest kept."""
-    for entry in reversed(kept):
-        if entry[0] <= stamp_ns:
-            return entry
-    return kept[0]
 
 
 def main(args: list[str] | None = None) -> None:

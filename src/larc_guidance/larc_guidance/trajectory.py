@@ -20,6 +20,7 @@ definition, which every product derived from it (feedforward profiles, bags) rec
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import asdict, dataclass
 import hashlib
 import json
@@ -376,3 +377,44 @@ def reference_for(t: float, stamp: float, sample: ReferenceSample,
     if abs(age) > max_age:
         return None
     return extrapolate(sample, age)
+
+
+class KeptReferences:
+    """
+    The newest references by stamp, for guidance to pair each odometry with its own.
+
+    The trajectory publisher on sim time sends each reference a step ahead, so the newest
+    is often the next step's; :meth:`for_stamp` returns the newest stamped at or before an
+    odometry, as the learner pairs a bag's.
+
+    Parameters
+    ----------
+    size
+        References kept, newest last: this step's and the next, and more for odometry a
+        little late on the wall clock.
+
+    """
+
+    def __init__(self, size: int = 4) -> None:
+        self._kept: deque[tuple[int, float, ReferenceSample]] = deque(maxlen=size)
+
+    def __bool__(self) -> bool:
+        """Return whether any reference is kept."""
+        return bool(self._kept)
+
+    def add(self, stamp_ns: int, stamp: float, sample: ReferenceSample) -> None:
+        """Keep ``sample`` stamped ``stamp_ns`` [ns] (``stamp`` [s]); drop what it replaces."""
+        kept = self._kept
+        if kept and stamp_ns == kept[-1][0]:
+            kept.pop()  # sent again: the last one counts
+        elif kept and stamp_ns < kept[-1][0]:
+            kept.clear()  # time went back (a restarted publisher): only the new one counts
+        kept.append((stamp_ns, stamp, sample))
+
+    def for_stamp(self, stamp_ns: int) -> tuple[float, ReferenceSample]:
+        """Return ``(stamp [s], sample)`` newest at or before ``stamp_ns``, else the oldest."""
+        kept = self._kept
+        for entry in reversed(kept):
+            if entry[0] <= stamp_ns:
+                return entry[1], entry[2]
+        return kept[0][1], kept[0][2]

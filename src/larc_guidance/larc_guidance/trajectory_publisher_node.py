@@ -84,11 +84,8 @@ class TrajectoryPublisherNode(Node):
         if self._next_ns is not None and ns < self._next_ns:
             return  # between grid points, or a repeated clock value
         self._next_ns = ns + self._period_ns
-        if not self._ahead:
-            self._publish_at(ns * 1e-9)
-            return
         self._publish_at(ns * 1e-9, now_published=ns != self._ahead_ns)
-        if self._trial_clock.start is not None and not self._trial_clock.complete:
+        if self._ahead and not self._trial_clock.complete:
             # The next grid point's reference, stamped and sampled as its tick would.
             now = self._next_ns * 1e-9
             t = self._trial_clock.ahead(now)

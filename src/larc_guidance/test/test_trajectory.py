@@ -132,3 +132,20 @@ def test_bad_route_files_are_refused(tmp_path: Path, text: str, message: str) ->
         WaypointRoute.from_csv(path)
     with pytest.raises(TrajectoryError, match='cannot read'):
         WaypointRoute.from_csv(tmp_path / 'missing.csv')
+
+
+def test_kept_references_pair_an_odometry_with_the_newest_at_or_before_its_stamp() -> None:
+    from larc_guidance.trajectory import KeptReferences
+
+    kept = KeptReferences(size=3)
+    assert not kept
+    step = 10_000_000
+    for k in range(5):  # 0.00 ... 0.04 s: the last three are kept
+        kept.add(k * step, k * 0.01, SEED.sample(k * 0.01))
+    assert kept.for_stamp(3 * step) == (0.03, SEED.sample(0.03))  # exact, the next one kept
+    assert kept.for_stamp(3 * step + 5) == (0.03, SEED.sample(0.03))
+    assert kept.for_stamp(0) == (0.02, SEED.sample(0.02))  # older than all: the oldest
+    kept.add(4 * step, 0.04, SEED.sample(0.5))  # sent again: the last one counts
+    assert kept.for_stamp(4 * step)[1] == SEED.sample(0.5)
+    kept.add(step, 0.01, SEED.sample(0.01))  # time went back: only the new one
+    assert kept.for_stamp(4 * step) == (0.01, SEED.sample(0.01))
