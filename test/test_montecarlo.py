@@ -223,3 +223,32 @@ def test_a_latency_known_to_the_controllers_is_predicted_and_recorded(config_dir
         assert entry['failed'] == []
         scores[known] = entry['results']['ARC']['mae']
     assert scores[True] < 0.9 * scores[False], scores
+
+
+@pytest.mark.slow
+def test_a_trials_parameter_files_fly_the_latency_as_the_campaign_configured_it(
+        config_dir, tmp_path) -> None:
+    from larc_bringup.draws import draw_trial
+    from larc_bringup.lockstep_runner import run_trial
+    from larc_bringup.montecarlo import base_scenario
+    from larc_bringup.trial_inputs import TrialSettings
+
+    index = next(i for i in range(20)
+                 if draw_trial(0, i, base_scenario(config_dir)).command_delay_steps == 2)
+    for known in (False, True):
+        bags = tmp_path / f'known_{known}'
+        spec = CampaignSpec(config_dir=config_dir, seed=0, iterations=0,
+                            controllers=('arc',), window_start=WINDOW_START, bags=bags,
+                            latency_known=known)
+        fly_trial_set(spec, index)
+        trial_dir = bags / f'trial_{index:04d}'
+        params = trial_dir / 'params'
+        # What --latency-unknown flies: the files' latency.*, as the campaign configured it.
+        again = run_trial(TrialSettings(sim_config=params / 'auv_sim.yaml',
+                                        guidance_config=params / 'larc_guidance.yaml',
+                                        controller_config=params / 'larc_dynamics_ctrl.yaml',
+                                        controller_type='arc', bag=tmp_path / f'again_{known}'))
+        assert again.bag is not None
+        assert np.array_equal(read_trial(trial_dir / 'arc').position,
+                              read_trial(again.bag).position), known
+

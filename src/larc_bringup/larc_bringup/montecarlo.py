@@ -240,7 +240,8 @@ def fly_trial_set(spec: CampaignSpec, index: int) -> dict[str, Any]:
     failed: list[dict[str, Any]] = []
     trial_dir = None if spec.bags is None else spec.bags / f'trial_{index:04d}'
     if trial_dir is not None:
-        write_trial_parameters(spec.config_dir, draw, trial_dir / 'params')
+        write_trial_parameters(spec.config_dir, draw, trial_dir / 'params',
+                               latency_known=spec.latency_known)
 
     def bag(label: str) -> Path | None:
         return None if trial_dir is None else trial_dir / label
@@ -281,20 +282,26 @@ def _set(parameters: dict[str, Any], name: str, value: ParamValue) -> None:
     parameters[key] = list(value) if isinstance(value, tuple) else value
 
 
-def write_trial_parameters(config_dir: Path, draw: TrialDraw, directory: Path) -> None:
+def write_trial_parameters(config_dir: Path, draw: TrialDraw, directory: Path, *,
+                           latency_known: bool = False) -> None:
     """
     Write the three parameter files of ``draw`` into ``directory``.
 
-    The campaign's files with the draw set in them, so that ``run_sil.sh --config-dir``
-    (either backend) or ``learn --config`` reproduces a trial from its recording alone.
+    The campaign's files with the draw set in them, the controllers' ``latency.*`` as the
+    campaign configured them (the draw's with ``latency_known``, the file's otherwise), so
+    that ``run_sil.sh --config-dir --latency-unknown`` (either backend; the option keeps that
+    ``latency.*``) or ``learn --config`` reproduces a trial from its recording alone.
     """
     directory.mkdir(parents=True, exist_ok=False)
     sim_values: dict[str, ParamValue] = {
         **draw.sim_overrides(), 'command_delay_steps': draw.command_delay_steps,
         'actuator_time_constant': draw.actuator_time_constant}
+    controller_values: dict[str, ParamValue] = {
+        'latency.command_delay_steps': draw.command_delay_steps,
+        'latency.actuator_time_constant': draw.actuator_time_constant} if latency_known else {}
     for name, node, values in ((SIM_PARAMS, SIM_NODE, sim_values),
                                (GUIDANCE_PARAMS, '/**', draw.guidance_overrides()),
-                               (CONTROLLER_PARAMS, CONTROLLER_NODE, {})):
+                               (CONTROLLER_PARAMS, CONTROLLER_NODE, controller_values)):
         document = yaml.safe_load((config_dir / name).read_text(encoding='utf-8'))
         parameters = document[node]['ros__parameters']
         for key, value in values.items():
