@@ -81,6 +81,7 @@ class TrialProgress(_LineInPlace):
             self._steps_done = steps_done
             print(line, file=self.stream, flush=True)
 
+
 class CampaignProgress(_LineInPlace):
     """
     A campaign's progress: one line in place on a terminal, one line per trial in a log.
