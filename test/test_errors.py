@@ -16,6 +16,7 @@ from larc_bringup import cli, montecarlo_cli
 from larc_bringup.executors import ExecutorError
 from larc_bringup.graph import GraphError
 from larc_bringup.montecarlo import FlightFailedError
+from larc_common.cdr import CdrLayoutError
 from larc_common.conversions import FrameError
 from larc_common.errors import UserError
 from larc_common.files import OutputExistsError, OutputPathError
@@ -23,7 +24,6 @@ from larc_common.params import MissingParametersError, ParameterError
 from larc_guidance.profile import ProfileError
 from larc_guidance.trajectory import TrajectoryError
 from larc_guidance.trial_clock import OdometryTimeoutError
-from larc_recording.cdr import CdrLayoutError
 from larc_recording.recover import BagRecoveryError
 import pytest
 

@@ -29,14 +29,15 @@ from auv_sim_node.faults import Release
 from auv_sim_node.loop_timing import LoopTiming
 from auv_sim_node.stepping import Lockstep, RecorderPace
 from geometry_msgs.msg import WrenchStamped
+from larc_common import cdr, topics, wire
 from larc_common import conversions as cv
-from larc_common import topics
 from larc_common.rclpy_adapters import (
     declare_parameters,
     qos_profile,
     run_node,
     WARN_PERIOD_S,
 )
+from larc_common.stamps import ns_from_sec_nanosec, stamp_ns, stamp_sec_nanosec
 from larc_common.state import VehicleState
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
@@ -70,9 +71,15 @@ class AuvSimNode(Node):
             Odometry, topics.ODOMETRY.name, qos_profile(topics.ODOMETRY.qos))
         self._disturbance_pub = self.create_publisher(
             WrenchStamped, topics.DISTURBANCE.name, qos_profile(topics.DISTURBANCE.qos))
+        # Serialised messages in and out (larc_common.wire): rclpy's message objects would
+        # cost more than the plant's step.
         self._command_sub = self.create_subscription(
             WrenchStamped, topics.WRENCH_COMMAND.name, self._on_command,
-            qos_profile(topics.WRENCH_COMMAND.qos))
+            qos_profile(topics.WRENCH_COMMAND.qos), raw=True)
+        self._clock_encoder = cdr.ClockEncoder()
+        self._odometry = (wire.OdometryWriter() if self._noise is None else wire.OdometryWriter(
+            self._noise.levels.pose_variance(), self._noise.levels.twist_variance()))
+        self._wrench = cdr.StampedVectorsEncoder(topics.FRAME_BASE_LINK_FSD, 6)
         self._tf_pub = None
         if config.publish_tf:
             missing = cv.missing_message_packages(self._types)
@@ -133,14 +140,13 @@ class AuvSimNode(Node):
             self.get_logger().info(f'odometry faults on: {config.faults}')
         declared.log_defaults(self)
 
-    def _on_command(self, msg: WrenchStamped) -> None:
+    def _on_command(self, data: bytes) -> None:
         try:
-            command = cv.command_from_msg(msg)
-        except cv.FrameError as exc:
+            stamp_ns, command = wire.command_from_wrench(data)
+        except ValueError as exc:  # FrameError, CdrLayoutError
             self.get_logger().warning(f'{exc}; holding the last valid command',
                                       throttle_duration_sec=WARN_PERIOD_S)
             return
-        stamp_ns = cv.nanoseconds(msg.header.stamp)
         if self._hold.offer(command):
             self._timing.command(stamp_ns, time.monotonic())
         else:
@@ -208,26 +214,25 @@ class AuvSimNode(Node):
         stamp = self._stamp_offset + truth.t
         if self._stamp_offset:
             measured = VehicleState(t=stamp, eta=measured.eta, nu=measured.nu)
+        # Every message of the state carries its stamp: split it once.
+        sec, nanosec = stamp_sec_nanosec(stamp)
         if self._clock_pub is not None:
-            self._clock_pub.publish(cv.clock_msg(types, stamp))
-        if self._noise is None:
-            odometry = cv.odometry_msg(types, measured)
-        else:
-            odometry = cv.odometry_msg(types, measured,
-                                       pose_variance=self._noise.levels.pose_variance(),
-                                       twist_variance=self._noise.levels.twist_variance())
+            self._clock_pub.publish(self._clock_encoder.encode_stamp(sec, nanosec))
+        odometry = self._odometry.encode(sec, nanosec, measured)
         release = (Release(((odometry, measured),), on_time=True) if self._faults is None
                    else self._faults.offer((odometry, measured)))
-        self._state_ns = cv.nanoseconds(odometry.header.stamp)
+        self._state_ns = ns_from_sec_nanosec(sec, nanosec)
         now = time.monotonic()
         if self._lockstep is not None and release.on_time:
             # Before the publication: the command may come back before publish() returns.
             self._lockstep.published(self._state_ns, now)
-        for message, _ in release.messages:
-            self._timing.published(cv.nanoseconds(message.header.stamp), now)
+        for message, state in release.messages:
+            # A delayed message keeps its own stamp, that of the state it carries.
+            self._timing.published(stamp_ns(state.t), now)
             self._odom_pub.publish(message)
+        du, dv, dw, dq, dr = plant.disturbance_at(truth.t)
         self._disturbance_pub.publish(
-            cv.disturbance_msg(types, stamp, plant.disturbance_at(truth.t)))
+            self._wrench.encode_stamp(sec, nanosec, du, dv, dw, 0.0, dq, dr))
         if self._tf_pub is not None:
             for _, state in release.messages:
                 self._tf_pub.publish(types.TFMessage(

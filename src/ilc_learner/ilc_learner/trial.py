@@ -17,14 +17,13 @@ from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
+from larc_common import cdr, topics
 from larc_common import conversions as cv
-from larc_common import topics
 from larc_common.errors import UserError
 from larc_common.state import VehicleState
 from larc_guidance.ffc_los import attitude_errors, serret_frenet_error
 from larc_guidance.messages import sample_from_reference_fields
 from larc_guidance.trajectory import reference_for, ReferenceSample
-from larc_recording import cdr
 import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
 
@@ -223,7 +222,7 @@ def read_trial(path: str | Path, *, max_reference_age: float = 0.2,
                     references.append((stamp,
                                        sample_from_reference_fields(t, transform, vel, acc)))
                 else:
-                    stamp, _, vector = cdr.decode_vector3_stamped(data)
+                    stamp, _, vector = cdr.decode_stamped_vectors(data, 3)
                     feedforward.append((stamp, vector))
     except BagError:
         raise

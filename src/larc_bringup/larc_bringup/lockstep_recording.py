@@ -3,7 +3,7 @@ The bag of a lockstep trial: each step's messages as the graph's nodes publish t
 
 Topics, message types, frames, stamps and offered QoS are the graph's, so nothing downstream
 of a bag can tell which executor wrote it. The per-step topics go through the byte-exact
-encoders of :mod:`larc_recording.cdr`: building and serialising message objects would cost more
+encoders of :mod:`larc_common.cdr`: building and serialising message objects would cost more
 than the simulation (figures in ``doc/embedded.md``).
 """
 
@@ -12,10 +12,11 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from larc_common import cdr, frames, topics
 from larc_common import conversions as cv
-from larc_common import frames, topics
 from larc_common.stamps import NS_PER_S, stamp_ns, stamp_sec_nanosec
 from larc_common.state import VehicleState, Wrench5
+from larc_common.wire import covariance_from_diagonal
 from larc_dynamics_ctrl.controller import (
     ControlOutput,
     Decimator,
@@ -26,15 +27,10 @@ from larc_dynamics_ctrl.messages import diagnostics_msg
 from larc_guidance.ffc_los import GuidanceOutput
 from larc_guidance.messages import path_msg, reference_fields
 from larc_guidance.trajectory import ReferenceSample, Trajectory
-from larc_recording import cdr
 from larc_recording.bag import BagRecorder
 
 RECORDED_TOPICS = topics.TRIAL_TOPICS
 """What the runner records, as ``ros2 bag record`` of the graph's topics would."""
-
-
-def _diagonal(variances: tuple[float, ...]) -> tuple[float, ...]:
-    return tuple(variances[i] if i == j else 0.0 for i in range(6) for j in range(6))
 
 
 class LockstepRecorder:
@@ -78,8 +74,8 @@ class LockstepRecorder:
             self._estimates_gate = Decimator(estimates_period)
             self._diagnostics_gate = DiagnosticThrottle(diagnostics_period)
             pose_variance, twist_variance = noise_variances
-            self._pose_cov = _diagonal(pose_variance)
-            self._twist_cov = _diagonal(twist_variance)
+            self._pose_cov = covariance_from_diagonal(pose_variance)
+            self._twist_cov = covariance_from_diagonal(twist_variance)
             self.bag.write(topics.TF_STATIC, self.bag.types.TFMessage(
                 transforms=cv.static_frame_transforms(self.bag.types)), 0)
             self.bag.write(topics.PATH, path_msg(self.bag.types, 0.0, trajectory, 1.0), 0)

@@ -4,10 +4,17 @@ from pathlib import Path
 
 from larc_bringup.lockstep_runner import as_received
 from larc_common import conversions as cv
+from larc_common import wire
 from larc_common.params import load_parameters
+from larc_common.stamps import stamp_sec_nanosec
 from larc_common.state import VehicleState
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
-from larc_guidance.messages import reference_msg, sample_from_reference_msg
+from larc_guidance.messages import (
+    reference_msg,
+    ReferenceWriter,
+    sample_from_reference_cdr,
+    sample_from_reference_msg,
+)
 from larc_recording.bag import jazzy_typestore
 import pytest
 
@@ -22,13 +29,19 @@ def test_as_received_is_the_message_round_trip_bit_for_bit(t):
     measured = VehicleState(t=t, eta=(1.25, -3.5, 7.125, 0.3183098861837907, -2.9),
                             nu=(1.2, 0.05, -0.02, 0.011, -0.07))
     received, reference, t_step = as_received(measured, TRAJECTORY)
-    # The simulator's odometry as guidance and the controller decode it.
+    # The simulator's odometry as guidance and the controller decode it: serialised, as the
+    # nodes exchange it, and as a message object, as any other rclpy node reads it.
+    sec, nanosec = stamp_sec_nanosec(t)
+    assert wire.state_from_odometry(wire.OdometryWriter().encode(sec, nanosec, measured)) == (
+        sec * 1_000_000_000 + nanosec, received)
     assert received == cv.state_from_odometry(cv.odometry_msg(TYPES, measured))
     # The trajectory publisher's clock reading, its reference, and guidance's decoding.
     ns = cv.nanoseconds(cv.clock_msg(TYPES, t).clock)
     assert t_step == ns * 1e-9
-    stamp, decoded = sample_from_reference_msg(reference_msg(
-        TYPES, ns * 1e-9, TRAJECTORY.sample(min(ns * 1e-9, TRAJECTORY.duration))))
+    sample = TRAJECTORY.sample(min(ns * 1e-9, TRAJECTORY.duration))
+    _, stamp, decoded = sample_from_reference_cdr(ReferenceWriter().encode(ns * 1e-9, sample))
     assert reference == decoded and stamp == received.t
+    assert sample_from_reference_msg(reference_msg(TYPES, ns * 1e-9, sample)) == (stamp,
+                                                                                  decoded)
     # The round trips move the numbers (which is why they are taken), by rounding only.
     assert received.eta[3] == pytest.approx(measured.eta[3], abs=1e-15)

@@ -280,12 +280,17 @@ def command_from_msg(msg: Any) -> WrenchCommand:
         For any other frame.
 
     """
-    frame = msg.header.frame_id
     f, m = msg.wrench.force, msg.wrench.torque
+    return command_from_fields(msg.header.frame_id, f.x, m.y, m.z)
+
+
+def command_from_fields(frame: str, force_x: float, torque_y: float,
+                        torque_z: float) -> WrenchCommand:
+    """Return :func:`command_from_msg` of a wrench's frame and actuated components."""
     if frame in (FRAME_BASE_LINK_FSD, ''):
-        return WrenchCommand(tau1=f.x, tau2=m.y, tau3=m.z)
+        return WrenchCommand(tau1=force_x, tau2=torque_y, tau3=torque_z)
     if frame == FRAME_BASE_LINK:
-        return WrenchCommand(tau1=f.x, tau2=-m.y, tau3=-m.z)
+        return WrenchCommand(tau1=force_x, tau2=-torque_y, tau3=-torque_z)
     raise FrameError(f'wrench command in frame {frame!r}: expected {FRAME_BASE_LINK_FSD!r} '
                      f'(FSD) or {FRAME_BASE_LINK!r} (FLU)')
 
@@ -374,8 +379,14 @@ def setpoint_from_msg(msg: Any) -> tuple[float, float, float, float]:
         If the message is not in ``base_link_fsd`` (an empty frame id is read as it).
 
     """
-    if msg.header.frame_id not in (FRAME_BASE_LINK_FSD, ''):
-        raise FrameError(f'setpoint in frame {msg.header.frame_id!r}: expected '
-                         f'{FRAME_BASE_LINK_FSD!r}')
     body = msg.twist if hasattr(msg, 'twist') else msg.accel
-    return seconds(msg.header.stamp), body.linear.x, body.angular.y, body.angular.z
+    return setpoint_from_fields(msg.header.frame_id, seconds(msg.header.stamp), body.linear.x,
+                                body.angular.y, body.angular.z)
+
+
+def setpoint_from_fields(frame: str, t: float, u: float, q: float,
+                         r: float) -> tuple[float, float, float, float]:
+    """Return :func:`setpoint_from_msg` of a setpoint's frame, stamp [s] and components."""
+    if frame not in (FRAME_BASE_LINK_FSD, ''):
+        raise FrameError(f'setpoint in frame {frame!r}: expected {FRAME_BASE_LINK_FSD!r}')
+    return t, u, q, r

@@ -18,8 +18,8 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, TwistStamped, WrenchStamped
-from larc_common import conversions as cv
-from larc_common import topics
+from larc_common import cdr, topics, wire
+from larc_common.conversions import message_types_from_rclpy
 from larc_common.rclpy_adapters import (
     convert_or_warn,
     declare_parameters,
@@ -27,6 +27,7 @@ from larc_common.rclpy_adapters import (
     run_node,
     WARN_PERIOD_S,
 )
+from larc_common.stamps import NS_PER_S, stamp_sec_nanosec
 from larc_dynamics_ctrl.config import controller_from_config, ControllerConfig, NODE_NAME, SCHEMA
 from larc_dynamics_ctrl.controller import ControlOutput, Decimator, DiagnosticThrottle
 from larc_dynamics_ctrl.lockstep import StepGate
@@ -44,7 +45,8 @@ class ControllerNode(Node):
         declared = declare_parameters(self, SCHEMA)
         config = ControllerConfig.from_values(declared.values)
         self._controller = controller_from_config(config)
-        self._types = cv.message_types_from_rclpy()
+        self._types = message_types_from_rclpy()
+        self._wrench = cdr.StampedVectorsEncoder(topics.FRAME_BASE_LINK_FSD, 6)
         self._diagnostics_gate = DiagnosticThrottle(config.diagnostics_period)
         self._estimates_gate = Decimator(config.estimates_period)
         self._active = False
@@ -53,7 +55,7 @@ class ControllerNode(Node):
         self._late_steps = 0
         self._steps = 0
         self._watchdog_steps = 0
-        self._held: tuple[int, Any] | None = None  # the controller's odometry: ns, stamp
+        self._held: int | None = None  # the stamp of the controller's odometry [ns]
 
         def pub(spec: topics.TopicSpec, msg_type: type) -> Any:
             return self.create_publisher(msg_type, spec.name, qos_profile(spec.qos))
@@ -64,15 +66,16 @@ class ControllerNode(Node):
         self._diagnostics_pub = pub(topics.DIAGNOSTICS, DiagnosticArray)
         # Subscriptions in the order the executor serves ready messages: odometry, then the
         # acceleration guidance publishes first, then the velocity setpoint. The gate does
-        # not rely on it; it only saves a wait.
+        # not rely on it; it only saves a wait. Serialised messages in and out
+        # (larc_common.wire): rclpy's message objects would cost more than the law.
         self.create_subscription(Odometry, topics.ODOMETRY.name, self._on_odometry,
-                                 qos_profile(topics.ODOMETRY.qos))
+                                 qos_profile(topics.ODOMETRY.qos), raw=True)
         self.create_subscription(AccelStamped, topics.ACCELERATION_SETPOINT.name,
                                  self._on_acceleration_setpoint,
-                                 qos_profile(topics.ACCELERATION_SETPOINT.qos))
+                                 qos_profile(topics.ACCELERATION_SETPOINT.qos), raw=True)
         self.create_subscription(TwistStamped, topics.VELOCITY_SETPOINT.name,
                                  self._on_velocity_setpoint,
-                                 qos_profile(topics.VELOCITY_SETPOINT.qos))
+                                 qos_profile(topics.VELOCITY_SETPOINT.qos), raw=True)
         self._watchdog = self.create_timer(0.5 * config.stale_timeout, self._on_watchdog)
         self.get_logger().info(
             f'{config.controller_type.upper()} velocity control, zero wrench after '
@@ -80,12 +83,12 @@ class ControllerNode(Node):
         self.get_logger().info(config.latency_summary())
         declared.log_defaults(self)
 
-    def _on_odometry(self, msg: Odometry) -> None:
-        state = convert_or_warn(self, 'odometry', cv.state_from_odometry, msg,
-                                (cv.FrameError, ValueError))
-        if state is None:
+    def _on_odometry(self, data: bytes) -> None:
+        odometry = convert_or_warn(self, 'odometry', wire.state_from_odometry, data,
+                                   (ValueError,))
+        if odometry is None:
             return
-        ns = cv.nanoseconds(msg.header.stamp)
+        ns, state = odometry
         before, after = self._gate.on_odometry(ns)
         if before:  # the previous odometry's step, owed without its acceleration
             self._step()
@@ -97,26 +100,27 @@ class ControllerNode(Node):
             _, after = self._gate.on_odometry(ns)
             self.get_logger().info('odometry time went back: controller reset')
         if self._gate.odometry_ns == ns:  # not an out-of-order message the gate dropped
-            self._held = (ns, msg.header.stamp)
+            self._held = ns
         if after:
             self._step()
 
-    def _on_velocity_setpoint(self, msg: TwistStamped) -> None:
-        self._on_setpoint(msg, 'velocity setpoint', self._controller.set_velocity_setpoint,
+    def _on_velocity_setpoint(self, data: bytes) -> None:
+        self._on_setpoint(data, 'velocity setpoint', self._controller.set_velocity_setpoint,
                           self._gate.on_velocity)
 
-    def _on_acceleration_setpoint(self, msg: AccelStamped) -> None:
-        self._on_setpoint(msg, 'acceleration setpoint',
+    def _on_acceleration_setpoint(self, data: bytes) -> None:
+        self._on_setpoint(data, 'acceleration setpoint',
                           self._controller.set_acceleration_setpoint, self._gate.on_acceleration)
 
-    def _on_setpoint(self, msg: Any, what: str, store: Callable[..., None],
+    def _on_setpoint(self, data: bytes, what: str, store: Callable[..., None],
                      arrived: Callable[[int], bool]) -> None:
         """Hand a setpoint to the controller, then step if the gate says so."""
-        setpoint = convert_or_warn(self, what, cv.setpoint_from_msg, msg, (cv.FrameError,))
+        setpoint = convert_or_warn(self, what, wire.setpoint_from_twist, data, (ValueError,))
         if setpoint is None:
             return
-        store(*setpoint)
-        if arrived(cv.nanoseconds(msg.header.stamp)):
+        ns, values = setpoint
+        store(*values)
+        if arrived(ns):
             self._step()
 
     def _step(self) -> None:
@@ -129,9 +133,9 @@ class ControllerNode(Node):
                 f'velocity setpoint arrived after newer odometry ({self._late_steps} steps so '
                 'far): guidance lags the odometry; run it closer to the vehicle',
                 throttle_duration_sec=WARN_PERIOD_S)
-        ns, stamp = self._held
+        ns = self._held
         self._steps += 1
-        self._publish(self._controller.step(ns * 1e-9), stamp)
+        self._publish(self._controller.step(ns * 1e-9), ns)
 
     def destroy_node(self) -> None:
         """Report what the step rule ignored or took late, then destroy the node."""
@@ -148,12 +152,13 @@ class ControllerNode(Node):
             self._watchdog_steps += 1
             self._publish(output, None)
 
-    def _publish(self, output: ControlOutput, stamp: Any) -> None:
-        types, t = self._types, output.t
-        command = cv.command_msg(types, t, output.command)
-        if stamp is not None:
-            command.header.stamp = stamp
-        self._wrench_pub.publish(command)
+    def _publish(self, output: ControlOutput, stamp_ns: int | None) -> None:
+        """Publish the command stamped ``stamp_ns`` (the odometry's) or, if None, ``output.t``."""
+        types, t, command = self._types, output.t, output.command
+        sec, nanosec = (stamp_sec_nanosec(t) if stamp_ns is None
+                        else divmod(stamp_ns, NS_PER_S))
+        self._wrench_pub.publish(self._wrench.encode_stamp(
+            sec, nanosec, command.tau1, 0.0, 0.0, 0.0, command.tau2, command.tau3))
         controller = self._controller
         if self._estimates_pub is not None and self._estimates_gate.due(t):
             self._estimates_pub.publish(estimates_msg(types, controller.estimate_names,

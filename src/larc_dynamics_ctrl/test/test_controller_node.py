@@ -14,21 +14,31 @@ def test_node_steps_once_all_inputs_of_a_stamp_are_in_and_publishes_everything()
     rclpy = pytest.importorskip('rclpy', reason=REASON)
     pytest.importorskip('diagnostic_msgs.msg', reason=REASON)
     from larc_dynamics_ctrl.controller_node import ControllerNode
+    from rclpy.serialization import deserialize_message, serialize_message
 
     rclpy.init(args=['--ros-args', '--params-file', str(CONFIG)])
     node = None
     try:
         node = ControllerNode()
         sent: dict[str, list] = {}
-        for name in ('_wrench_pub', '_estimates_pub', '_diagnostics_pub'):
-            getattr(node, name).publish = sent.setdefault(name, []).append
         types = cv.message_types_from_rclpy()
+
+        def intercept(out: list):
+            def publish(msg) -> None:
+                # The command goes out serialised (larc_common.wire): read it as rclpy would.
+                out.append(deserialize_message(msg, types.WrenchStamped)
+                           if isinstance(msg, bytes) else msg)
+            return publish
+
+        for name in ('_wrench_pub', '_estimates_pub', '_diagnostics_pub'):
+            getattr(node, name).publish = intercept(sent.setdefault(name, []))
         # Setpoints before their odometry (DDS does not order topics): the step waits for it.
-        node._on_velocity_setpoint(cv.velocity_setpoint_msg(types, 1.0, 1.5, 0.0, 0.1))
-        node._on_acceleration_setpoint(cv.acceleration_setpoint_msg(types, 1.0, 0.0, 0.0,
-                                                                    0.0))
-        node._on_odometry(cv.odometry_msg(types, VehicleState(
-            t=1.0, eta=(0.0, 0.0, 5.0, 0.0, 0.0), nu=(1.35, 0.0, 0.0, 0.0, 0.1))))
+        node._on_velocity_setpoint(serialize_message(cv.velocity_setpoint_msg(
+            types, 1.0, 1.5, 0.0, 0.1)))
+        node._on_acceleration_setpoint(serialize_message(cv.acceleration_setpoint_msg(
+            types, 1.0, 0.0, 0.0, 0.0)))
+        node._on_odometry(serialize_message(cv.odometry_msg(types, VehicleState(
+            t=1.0, eta=(0.0, 0.0, 5.0, 0.0, 0.0), nu=(1.35, 0.0, 0.0, 0.0, 0.1)))))
         (wrench,) = sent['_wrench_pub']
         assert wrench.header.frame_id == 'base_link_fsd'
         assert cv.seconds(wrench.header.stamp) == pytest.approx(1.0)
@@ -53,10 +63,10 @@ def test_node_steps_once_all_inputs_of_a_stamp_are_in_and_publishes_everything()
         acceleration.header.stamp = stamp
         velocity = cv.velocity_setpoint_msg(types, 2.0, 1.5, 0.0, 0.1)
         velocity.header.stamp = stamp
-        node._on_odometry(odometry)
-        node._on_acceleration_setpoint(acceleration)
+        node._on_odometry(serialize_message(odometry))
+        node._on_acceleration_setpoint(serialize_message(acceleration))
         assert len(sent['_wrench_pub']) == 2
-        node._on_velocity_setpoint(velocity)
+        node._on_velocity_setpoint(serialize_message(velocity))
         assert len(sent['_wrench_pub']) == 3
         last = sent['_wrench_pub'][-1].header.stamp
         assert (last.sec, last.nanosec) == (stamp.sec, stamp.nanosec)

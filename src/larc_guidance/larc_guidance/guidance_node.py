@@ -17,8 +17,7 @@ from __future__ import annotations
 from typing import Any
 
 from geometry_msgs.msg import AccelStamped, TwistStamped, Vector3Stamped
-from larc_common import conversions as cv
-from larc_common import topics
+from larc_common import cdr, topics, wire
 from larc_common.rclpy_adapters import (
     convert_or_warn,
     declare_parameters,
@@ -26,9 +25,11 @@ from larc_common.rclpy_adapters import (
     run_node,
     WARN_PERIOD_S,
 )
+from larc_common.stamps import NS_PER_S
+from larc_common.state import VehicleState
 from larc_guidance.config import build_gains, build_trajectory, GUIDANCE_NODE, GUIDANCE_SCHEMA
 from larc_guidance.ffc_los import FfcLosGuidance
-from larc_guidance.messages import sample_from_reference_msg
+from larc_guidance.messages import sample_from_reference_cdr
 from larc_guidance.odometry_order import OdometryOrder
 from larc_guidance.profile import load_profile
 from larc_guidance.trajectory import KeptReferences, reference_for
@@ -53,9 +54,11 @@ class GuidanceNode(Node):
         max_age = values['max_reference_age']
         assert isinstance(max_age, float)
         self._max_age = max_age
-        self._types = cv.message_types_from_rclpy()
         self._references = KeptReferences()
-        self._unserved: Odometry | None = None  # the newest odometry with no reference yet
+        # The newest odometry with no reference yet: (stamp [ns], state).
+        self._unserved: tuple[int, VehicleState] | None = None
+        self._setpoint = cdr.StampedVectorsEncoder(topics.FRAME_BASE_LINK_FSD, 6)
+        self._path_vector = cdr.StampedVectorsEncoder(topics.FRAME_PATH, 3)
         self._order = OdometryOrder()
 
         def pub(spec: topics.TopicSpec, msg_type: type) -> Any:
@@ -66,43 +69,46 @@ class GuidanceNode(Node):
         self._feedforward_pub = pub(topics.FEEDFORWARD, Vector3Stamped)
         self._path_error_pub = pub(topics.PATH_ERROR, Vector3Stamped)
         self._attitude_error_pub = pub(topics.ATTITUDE_ERROR, Vector3Stamped)
+        # Serialised messages in and out (larc_common.wire): rclpy's message objects would
+        # cost more than guidance itself.
         self.create_subscription(MultiDOFJointTrajectory, topics.REFERENCE.name,
-                                 self._on_reference, qos_profile(topics.REFERENCE.qos))
+                                 self._on_reference, qos_profile(topics.REFERENCE.qos),
+                                 raw=True)
         self.create_subscription(Odometry, topics.ODOMETRY.name, self._on_odometry,
-                                 qos_profile(topics.ODOMETRY.qos))
+                                 qos_profile(topics.ODOMETRY.qos), raw=True)
         feedforward = 'feedforward ' + profile_path if profile else 'no feedforward'
         self.get_logger().info(f'route {trajectory.trajectory_id}, {feedforward}')
         declared.log_defaults(self)
 
-    def _on_reference(self, msg: MultiDOFJointTrajectory) -> None:
-        reference = convert_or_warn(self, 'reference', sample_from_reference_msg, msg,
-                                    (cv.FrameError, ValueError))
+    def _on_reference(self, data: bytes) -> None:
+        reference = convert_or_warn(self, 'reference', sample_from_reference_cdr, data,
+                                    (ValueError,))
         if reference is not None:
-            self._references.add(cv.nanoseconds(msg.header.stamp), *reference)
+            self._references.add(*reference)
             unserved, self._unserved = self._unserved, None
             if unserved is not None:
-                self._serve(unserved)
+                self._serve(*unserved)
 
-    def _on_odometry(self, msg: Odometry) -> None:
-        if self._order.take(cv.nanoseconds(msg.header.stamp)):
-            self._serve(msg)
+    def _on_odometry(self, data: bytes) -> None:
+        odometry = convert_or_warn(self, 'odometry', wire.state_from_odometry, data,
+                                   (ValueError,))
+        if odometry is None:
+            return
+        if self._order.take(odometry[0]):
+            self._serve(*odometry)
             return
         self.get_logger().info(
             f'ignored {self._order.ignored} odometry messages not newer than the newest '
             '(duplicated, or late behind newer ones)', throttle_duration_sec=WARN_PERIOD_S)
 
-    def _serve(self, msg: Odometry) -> None:
-        state = convert_or_warn(self, 'odometry', cv.state_from_odometry, msg,
-                                (cv.FrameError, ValueError))
-        if state is None:
-            return
+    def _serve(self, stamp_ns: int, state: VehicleState) -> None:
         if not self._references:
-            self._unserved = msg
+            self._unserved = (stamp_ns, state)
             return
-        stamp, sample = self._references.for_stamp(cv.nanoseconds(msg.header.stamp))
+        stamp, sample = self._references.for_stamp(stamp_ns)
         reference = reference_for(state.t, stamp, sample, self._max_age)
         if reference is None:
-            self._unserved = msg
+            self._unserved = (stamp_ns, state)
             if self._max_age == 0.0:
                 return  # lockstep: the reference of this very stamp is on its way
             self.get_logger().warning(
@@ -111,24 +117,19 @@ class GuidanceNode(Node):
                 throttle_duration_sec=WARN_PERIOD_S)
             return
         out = self._guidance.step(state, reference)
-        types, t = self._types, state.t
-        messages = (
-            # The acceleration first: the controller steps once both setpoints are in.
-            (self._acceleration_pub, cv.acceleration_setpoint_msg(types, t, out.du_d,
-                                                                  out.dq_d, out.dr_d)),
-            (self._velocity_pub, cv.velocity_setpoint_msg(types, t, out.u_d, out.q_d,
-                                                          out.r_d)),
-            (self._feedforward_pub, cv.vector3_msg(types, t, topics.FRAME_PATH,
-                                                   out.feedforward)),
-            (self._path_error_pub, cv.vector3_msg(types, t, topics.FRAME_PATH,
-                                                  out.path_error)),
-            (self._attitude_error_pub, cv.vector3_msg(types, t, topics.FRAME_PATH,
-                                                      (0.0, out.theta_e, out.psi_e))))
-        for publisher, message in messages:
-            # The odometry's own stamp, to the nanosecond (float seconds at a wall-clock
-            # epoch would move it): the controller matches its setpoints by it.
-            message.header.stamp = msg.header.stamp
-            publisher.publish(message)
+        # Every output carries the odometry's own stamp, to the nanosecond (float seconds at
+        # a wall-clock epoch would move it): the controller matches its setpoints by it.
+        sec, nanosec = divmod(stamp_ns, NS_PER_S)
+        setpoint, path_vector = self._setpoint.encode_stamp, self._path_vector.encode_stamp
+        # The acceleration first: the controller steps once both setpoints are in.
+        self._acceleration_pub.publish(
+            setpoint(sec, nanosec, out.du_d, 0.0, 0.0, 0.0, out.dq_d, out.dr_d))
+        self._velocity_pub.publish(
+            setpoint(sec, nanosec, out.u_d, 0.0, 0.0, 0.0, out.q_d, out.r_d))
+        self._feedforward_pub.publish(path_vector(sec, nanosec, *out.feedforward))
+        self._path_error_pub.publish(path_vector(sec, nanosec, *out.path_error))
+        self._attitude_error_pub.publish(path_vector(sec, nanosec, 0.0, out.theta_e,
+                                                     out.psi_e))
 
 
 def main(args: list[str] | None = None) -> None:

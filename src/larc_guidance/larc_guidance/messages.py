@@ -23,11 +23,12 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from larc_common import cdr, frames
 from larc_common import conversions as cv
-from larc_common import frames
 from larc_common.kinematics import angular_rates_in_ned, euler_rates_from_ned
 from larc_common.stamps import seconds_from_sec_nanosec, stamp_sec_nanosec
 from larc_common.topics import FRAME_BASE_LINK_FSD, FRAME_ODOM_NED
+from larc_common.wire import seconds_from_ns
 from larc_guidance.trajectory import ReferenceSample, Trajectory
 
 
@@ -102,6 +103,36 @@ def sample_from_reference_msg(msg: Any) -> tuple[float, ReferenceSample]:
     t = seconds_from_sec_nanosec(point.time_from_start.sec, point.time_from_start.nanosec)
     return cv.seconds(msg.header.stamp), sample_from_reference_fields(
         t, (p.x, p.y, p.z, r.x, r.y, r.z, r.w), six(vel), six(acc))
+
+
+class ReferenceWriter:
+    """Serialises ``auv/reference`` as :func:`reference_msg` builds it, as CDR bytes."""
+
+    def __init__(self) -> None:
+        self._encoder = cdr.ReferenceEncoder(FRAME_ODOM_NED, FRAME_BASE_LINK_FSD)
+
+    def encode(self, stamp_s: float, sample: ReferenceSample) -> bytes:
+        """Return the bytes of the reference of ``sample`` published at ``stamp_s`` [s]."""
+        return self._encoder.encode(stamp_s, *reference_fields(sample), sample.t)
+
+
+def sample_from_reference_cdr(data: bytes) -> tuple[int, float, ReferenceSample]:
+    """
+    Return ``(stamp [ns], stamp [s], sample)`` of a serialised ``auv/reference``.
+
+    Raises
+    ------
+    larc_common.conversions.FrameError
+        If it is not in ``odom_ned``.
+    larc_common.cdr.CdrLayoutError
+        If it does not hold exactly one point with one transform, velocity and acceleration.
+
+    """
+    stamp, frame, transform, velocity, acceleration, t = cdr.decode_reference(data)
+    if frame != FRAME_ODOM_NED:
+        raise cv.FrameError(f'reference in frame {frame!r}: expected {FRAME_ODOM_NED!r}')
+    sample = sample_from_reference_fields(t, transform, velocity, acceleration)
+    return stamp, seconds_from_ns(stamp), sample
 
 
 def sample_from_reference_fields(t: float, transform: tuple[float, ...],

@@ -18,7 +18,7 @@ from larc_common import conversions as cv
 from larc_common import topics
 from larc_common.rclpy_adapters import declare_parameters, qos_profile, run_node
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
-from larc_guidance.messages import path_msg, reference_msg
+from larc_guidance.messages import path_msg, ReferenceWriter
 from larc_guidance.trial_clock import OdometryWait, TrialClock
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
@@ -39,6 +39,9 @@ class TrajectoryPublisherNode(Node):
         assert isinstance(start, float)
         self._trial_clock = TrialClock(self._trajectory.duration,
                                        start if start >= 0.0 else None)
+        # Serialised (larc_guidance.messages.ReferenceWriter): a message object would cost
+        # more than the sampling.
+        self._reference = ReferenceWriter()
         self._reference_pub = self.create_publisher(
             MultiDOFJointTrajectory, topics.REFERENCE.name, qos_profile(topics.REFERENCE.qos))
         path_pub = self.create_publisher(Path, topics.PATH.name, qos_profile(topics.PATH.qos))
@@ -91,7 +94,7 @@ class TrajectoryPublisherNode(Node):
             t = self._trial_clock.ahead(now)
             if t is not None:
                 self._reference_pub.publish(
-                    reference_msg(self._types, now, self._trajectory.sample(t)))
+                    self._reference.encode(now, self._trajectory.sample(t)))
                 self._ahead_ns = self._next_ns
 
     def _now(self) -> float:
@@ -120,7 +123,7 @@ class TrajectoryPublisherNode(Node):
         t = self._trial_clock.tick(now, ready)
         if t is not None and now_published:
             self._reference_pub.publish(
-                reference_msg(self._types, now, self._trajectory.sample(t)))
+                self._reference.encode(now, self._trajectory.sample(t)))
         elif self._trial_clock.complete:
             self.get_logger().info('route complete')
             if self._timer is not None:

@@ -3,7 +3,13 @@
 import math
 
 from larc_common import conversions as cv
-from larc_guidance.messages import path_msg, reference_msg, sample_from_reference_msg
+from larc_guidance.messages import (
+    path_msg,
+    reference_msg,
+    ReferenceWriter,
+    sample_from_reference_cdr,
+    sample_from_reference_msg,
+)
 from larc_guidance.trajectory import extrapolate, NetCageSpiral
 import pytest
 from rosbags.typesys import get_typestore, Stores
@@ -47,6 +53,26 @@ def test_reference_point_without_a_field_is_refused(field: str) -> None:
     setattr(msg.points[0], field, [])
     with pytest.raises(cv.FrameError, match='expected one of each'):
         sample_from_reference_msg(msg)
+
+
+@pytest.mark.parametrize('t', [0.0, 151.0, 599.99])
+def test_serialised_reference_reads_as_its_message(t: float) -> None:
+    # What the trajectory publisher sends and guidance takes (serialised) is the message
+    # reference_msg builds, and reads back as sample_from_reference_msg reads it.
+    sample = SEED.sample(t)
+    data = ReferenceWriter().encode(t + 3.0, sample)
+    msg = reference_msg(TYPES, t + 3.0, sample)
+    assert data == bytes(STORE.serialize_cdr(msg, msg.__msgtype__))
+    ns, stamp, back = sample_from_reference_cdr(data)
+    assert (ns, (stamp, back)) == (cv.nanoseconds(msg.header.stamp),
+                                   sample_from_reference_msg(msg))
+    msg.header.frame_id = 'odom'
+    with pytest.raises(cv.FrameError, match='odom_ned'):
+        sample_from_reference_cdr(bytes(STORE.serialize_cdr(msg, msg.__msgtype__)))
+    msg.header.frame_id = 'odom_ned'
+    msg.points[0].velocities = []
+    with pytest.raises(ValueError, match='one point with one of each'):
+        sample_from_reference_cdr(bytes(STORE.serialize_cdr(msg, msg.__msgtype__)))
 
 
 def test_path_covers_the_route_with_trial_time_stamps() -> None:

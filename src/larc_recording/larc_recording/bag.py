@@ -311,7 +311,7 @@ class BagRecorder:
 
     def write_raw(self, topic: TopicSpec | BagTopic, data: bytes, timestamp_ns: int,
                   publish_time_ns: int | None = None) -> None:
-        """Record already serialised CDR ``data`` (see :mod:`larc_recording.cdr`); times in ns."""
+        """Record already serialised CDR ``data`` (see :mod:`larc_common.cdr`); times in ns."""
         self._add(self._ids[topic.name], timestamp_ns, data,
                   timestamp_ns if publish_time_ns is None else publish_time_ns)
 

@@ -1,12 +1,16 @@
 """
-Fast CDR encoders for the fixed-layout messages the embedded runner records every step.
+CDR bytes of the stack's fixed-layout messages, packed and read without message objects.
 
-Building a message object and serialising it with a generic serialiser costs 5-10 us per
-message in CPython; a 600 s trial records about ten messages per 10 ms step, which would
-make recording slower than the simulation itself. These encoders pack the little-endian
-CDR bytes of each message directly, with the constant parts (frame ids, sequence lengths,
-padding) precomputed, in about a microsecond. Tests prove that every encoder produces the
-same bytes as the ``rosbags`` serialiser for ROS 2 Jazzy.
+Building a message object and serialising it costs 5-10 us per message in CPython, and
+rclpy's conversion of a received ``nav_msgs/Odometry`` into one costs more (its two
+36-element covariances become numpy arrays). The control-rate messages have fixed layouts,
+so these encoders pack their little-endian CDR bytes directly, with the constant parts
+(frame ids, sequence lengths, padding) precomputed, in about a microsecond, and the decoders
+read them back with ``struct``. Three users: the embedded runner records a trial with them,
+the learner reads bags with them, and the nodes publish and take their control-rate topics
+as serialised messages with them (rclpy's raw publications and subscriptions,
+``doc/wire.md``). Tests prove every encoder gives the bytes of the ``rosbags`` serialiser
+for ROS 2 Jazzy and of rclpy's, and that the decoders read what both write.
 
 CDR rules used here: a 4-byte encapsulation header (``00 01 00 00``, little endian), then
 fields aligned to their size relative to the end of that header; strings are a uint32
@@ -332,28 +336,45 @@ def decode_reference(data: bytes | memoryview
         stamp, frame = _header(cursor)
         for _ in range(cursor.uint32()):
             cursor.string()
-        counts = [cursor.uint32()]
-        counts.append(cursor.uint32())
-        transform = cursor.doubles(_D7)
-        counts.append(cursor.uint32())
-        velocity = cursor.doubles(_D6)
-        counts.append(cursor.uint32())
-        acceleration = cursor.doubles(_D6)
+        fields = []
+        for name, fmt in (('points', None), ('transforms', _D7), ('velocities', _D6),
+                          ('accelerations', _D6)):
+            count = cursor.uint32()
+            if count != 1:
+                raise CdrLayoutError(f'reference with {count} {name}; expected one point '
+                                     'with one of each of transforms, velocities, '
+                                     'accelerations')
+            if fmt is not None:
+                fields.append(cursor.doubles(fmt))
         sec, nanosec = cursor.unpack(_STAMP)
     except (struct.error, UnicodeDecodeError) as exc:
         raise CdrLayoutError(f'truncated or malformed reference: {exc}') from exc
-    if counts != [1, 1, 1, 1]:
-        raise CdrLayoutError(f'reference with points/transforms/velocities/accelerations '
-                             f'{counts}; expected one point with one of each')
+    transform, velocity, acceleration = fields
     return (stamp, frame, transform, velocity, acceleration,
             seconds_from_sec_nanosec(sec, nanosec))  # type: ignore[arg-type]
 
 
-def decode_vector3_stamped(data: bytes | memoryview) -> tuple[int, str, tuple[float, ...]]:
-    """Return ``(stamp_ns, frame_id, (x, y, z))`` of a ``geometry_msgs/Vector3Stamped``."""
+_STAMPED = {3: _D3, 6: _D6}
+
+
+def decode_stamped_vectors(data: bytes | memoryview, count: int
+                           ) -> tuple[int, str, tuple[float, ...]]:
+    """
+    Return ``(stamp_ns, frame_id, values)`` of a header followed by ``count`` float64.
+
+    What :class:`StampedVectorsEncoder` writes: ``Vector3Stamped`` (3), ``TwistStamped``,
+    ``AccelStamped`` and ``WrenchStamped`` (6, linear or force first).
+
+    Raises
+    ------
+    CdrLayoutError
+        If the bytes are not such a message in little-endian CDR.
+
+    """
     try:
         cursor = _Cursor(data)
         stamp, frame = _header(cursor)
-        return stamp, frame, cursor.doubles(_D3)
+        return stamp, frame, cursor.doubles(_STAMPED[count])
     except (struct.error, UnicodeDecodeError) as exc:
-        raise CdrLayoutError(f'truncated or malformed Vector3Stamped: {exc}') from exc
+        raise CdrLayoutError(f'truncated or malformed message of a header and {count} '
+                             f'float64: {exc}') from exc

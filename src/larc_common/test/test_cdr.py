@@ -1,9 +1,9 @@
 """The fast CDR encoders produce exactly the bytes of the rosbags serialiser (ROS 2 Jazzy)."""
 
+from larc_common import cdr
 from larc_common import conversions as cv
 from larc_common.stamps import stamp_sec_nanosec
 from larc_common.state import VehicleState
-from larc_recording import cdr
 import numpy as np
 import pytest
 from rosbags.typesys import get_typestore, Stores
@@ -153,8 +153,11 @@ def test_decoders_read_what_the_rosbags_serialiser_writes() -> None:
     assert acceleration[:3] == sample.acceleration
 
     vector = cv.vector3_msg(TYPES, 3.0, 'path_sf', (0.1, 0.2, 0.3))
-    assert cdr.decode_vector3_stamped(reference(vector)) == (3_000_000_000, 'path_sf',
-                                                             (0.1, 0.2, 0.3))
+    assert cdr.decode_stamped_vectors(reference(vector), 3) == (3_000_000_000, 'path_sf',
+                                                                (0.1, 0.2, 0.3))
+    wrench = cv.wrench_msg(TYPES, 4.25, (1.0, 2.0, 3.0), (4.0, 5.0, 6.0))
+    assert cdr.decode_stamped_vectors(reference(wrench), 6) == (
+        4_250_000_000, 'base_link_fsd', (1.0, 2.0, 3.0, 4.0, 5.0, 6.0))
 
 
 def test_decoders_refuse_truncated_and_foreign_data() -> None:
@@ -167,3 +170,50 @@ def test_decoders_refuse_truncated_and_foreign_data() -> None:
                                                joint_names=[], points=[])
     with pytest.raises(cdr.CdrLayoutError):
         cdr.decode_reference(reference(trajectory))
+
+
+def test_rclpy_reads_the_encoders_bytes_and_the_decoders_read_rclpys() -> None:
+    # The nodes publish the encoders' bytes and take rclpy-published messages raw: both
+    # directions must agree with rclpy's own serialiser, which the other nodes of a ROS
+    # graph (a vehicle driver, RViz, ros2 bag) use. Compared as messages: Fast CDR leaves
+    # alignment padding unwritten, so rclpy's bytes differ from these in padding alone.
+    pytest.importorskip('rclpy', reason='needs rclpy from the ROS 2 Jazzy wheels')
+    from larc_guidance.messages import reference_fields, reference_msg
+    from larc_guidance.trajectory import NetCageSpiral
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    types = cv.message_types_from_rclpy()
+    t = 123.456789012
+    state = VehicleState(t=t, eta=tuple(RNG.normal(size=5)), nu=tuple(RNG.normal(size=5)))
+    variance = tuple(RNG.uniform(size=6))
+    odometry = cv.odometry_msg(types, state, pose_variance=variance, twist_variance=variance)
+    stamp, frame, child, v = cdr.decode_odometry(serialize_message(odometry))
+    assert (stamp, frame, child) == (cv.nanoseconds(odometry.header.stamp), 'odom_ned',
+                                     'base_link_fsd')
+    p, o = odometry.pose.pose.position, odometry.pose.pose.orientation
+    assert v[:7] == (p.x, p.y, p.z, o.x, o.y, o.z, o.w)
+    assert v[7:43] == tuple(odometry.pose.covariance)
+    assert v[49:85] == tuple(odometry.twist.covariance)
+    encoded = cdr.OdometryEncoder(frame, child).encode(t, v[:3], v[3:7], v[7:43], v[43:46],
+                                                       v[46:49], v[49:85])
+    assert deserialize_message(encoded, types.Odometry) == odometry
+
+    sample = NetCageSpiral().sample(42.0)
+    reference = reference_msg(types, t, sample)
+    fields = (*reference_fields(sample), sample.t)
+    assert cdr.decode_reference(serialize_message(reference)) == (
+        cv.nanoseconds(reference.header.stamp), 'odom_ned', *fields)
+    encoded = cdr.ReferenceEncoder('odom_ned', 'base_link_fsd').encode(t, *fields)
+    assert deserialize_message(encoded, types.MultiDOFJointTrajectory) == reference
+
+    values = tuple(RNG.normal(size=6))
+    for msg, count in ((cv.wrench_msg(types, t, values[:3], values[3:]), 6),
+                       (cv.vector3_msg(types, t, 'path_sf', values[:3]), 3),
+                       (cv.velocity_setpoint_msg(types, t, *values[:3]), 6),
+                       (cv.acceleration_setpoint_msg(types, t, *values[:3]), 6)):
+        stamp, frame, decoded = cdr.decode_stamped_vectors(serialize_message(msg), count)
+        assert (stamp, frame) == (cv.nanoseconds(msg.header.stamp), msg.header.frame_id)
+        encoded = cdr.StampedVectorsEncoder(frame, count).encode(t, *decoded)
+        assert deserialize_message(encoded, type(msg)) == msg
+    clock = cv.clock_msg(types, t)
+    assert deserialize_message(cdr.ClockEncoder().encode(t), type(clock)) == clock
