@@ -65,12 +65,13 @@ class AuvSimNode(Node):
         config = self._config
 
         self._clock_pub = (self.create_publisher(ClockMsg, topics.CLOCK.name,
-                                                 qos_profile(topics.CLOCK.qos))
+                                                 qos_profile(topics.CLOCK.qos.offered))
                            if config.publish_clock else None)
         self._odom_pub = self.create_publisher(
-            Odometry, topics.ODOMETRY.name, qos_profile(topics.ODOMETRY.qos))
+            Odometry, topics.ODOMETRY.name, qos_profile(topics.ODOMETRY.qos.offered))
         self._disturbance_pub = self.create_publisher(
-            WrenchStamped, topics.DISTURBANCE.name, qos_profile(topics.DISTURBANCE.qos))
+            WrenchStamped, topics.DISTURBANCE.name,
+            qos_profile(topics.DISTURBANCE.qos.offered))
         # Serialised messages in and out (larc_common.wire): rclpy's message objects would
         # cost more than the plant's step.
         self._command_sub = self.create_subscription(
@@ -91,11 +92,11 @@ class AuvSimNode(Node):
                     'the same pose. Install ros-jazzy-tf2-msgs for TF')
             else:
                 self._tf_pub = self.create_publisher(self._types.TFMessage, topics.TF.name,
-                                                     qos_profile(topics.TF.qos))
+                                                     qos_profile(topics.TF.qos.offered))
                 # One message with both: a latched topic keeps only the last one.
                 self._tf_static_pub = self.create_publisher(
                     self._types.TFMessage, topics.TF_STATIC.name,
-                    qos_profile(topics.TF_STATIC.qos))
+                    qos_profile(topics.TF_STATIC.qos.offered))
                 self._tf_static_pub.publish(self._types.TFMessage(
                     transforms=cv.static_frame_transforms(self._types)))
 

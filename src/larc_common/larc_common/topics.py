@@ -12,7 +12,7 @@ static transforms ``odom -> odom_ned`` and ``base_link -> base_link_fsd``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 FRAME_ODOM = 'odom'
 FRAME_ODOM_NED = 'odom_ned'
@@ -35,12 +35,20 @@ class QosSpec:
         RELIABLE if true, else BEST_EFFORT.
     transient_local
         TRANSIENT_LOCAL durability (late joiners get the last messages) if true, else VOLATILE.
+    publisher_depth
+        History depth a publisher keeps, where deeper than ``depth`` (:attr:`offered`).
 
     """
 
     depth: int
     reliable: bool = True
     transient_local: bool = False
+    publisher_depth: int = 0
+
+    @property
+    def offered(self) -> QosSpec:
+        """Return the QoS a publisher offers: ``depth``, or ``publisher_depth`` if deeper."""
+        return replace(self, depth=max(self.depth, self.publisher_depth))
 
 
 @dataclass(frozen=True)
@@ -52,8 +60,15 @@ class TopicSpec:
     qos: QosSpec
 
 
-CONTROL_QOS = QosSpec(depth=10)
-"""Reliable, volatile: every control-rate message matters in lockstep simulation."""
+CONTROL_QOS = QosSpec(depth=10, publisher_depth=1000)
+"""
+Reliable, volatile: every control-rate message matters in lockstep simulation.
+
+Readers keep 10. Publishers keep 1000 (10 s at 100 Hz), so that DDS can send again what a
+reliable reader missed: a recorder starved of CPU on a loaded machine lost 1-20 messages of
+every topic in 3 of 14 lockstep trials with publishers 10 deep, none in 14 with 1000
+(larc_recording's doc/recorder.md).
+"""
 
 LATCHED_QOS = QosSpec(depth=1, transient_local=True)
 """Reliable, transient local: published once, delivered to late subscribers."""

@@ -58,7 +58,7 @@ class ControllerNode(Node):
         self._held: int | None = None  # the stamp of the controller's odometry [ns]
 
         def pub(spec: topics.TopicSpec, msg_type: type) -> Any:
-            return self.create_publisher(msg_type, spec.name, qos_profile(spec.qos))
+            return self.create_publisher(msg_type, spec.name, qos_profile(spec.qos.offered))
 
         self._wrench_pub = pub(topics.WRENCH_COMMAND, WrenchStamped)
         self._estimates_pub = (pub(topics.PARAMETER_ESTIMATES, Float64MultiArray)

@@ -20,6 +20,8 @@ def test_node_steps_once_all_inputs_of_a_stamp_are_in_and_publishes_everything()
     node = None
     try:
         node = ControllerNode()
+        # Its publishers keep the contract's publisher history (readers keep 10).
+        assert node._wrench_pub.qos_profile.depth == 1000
         sent: dict[str, list] = {}
         types = cv.message_types_from_rclpy()
 

@@ -62,7 +62,7 @@ class GuidanceNode(Node):
         self._order = OdometryOrder()
 
         def pub(spec: topics.TopicSpec, msg_type: type) -> Any:
-            return self.create_publisher(msg_type, spec.name, qos_profile(spec.qos))
+            return self.create_publisher(msg_type, spec.name, qos_profile(spec.qos.offered))
 
         self._velocity_pub = pub(topics.VELOCITY_SETPOINT, TwistStamped)
         self._acceleration_pub = pub(topics.ACCELERATION_SETPOINT, AccelStamped)

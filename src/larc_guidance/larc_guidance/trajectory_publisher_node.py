@@ -43,8 +43,10 @@ class TrajectoryPublisherNode(Node):
         # more than the sampling.
         self._reference = ReferenceWriter()
         self._reference_pub = self.create_publisher(
-            MultiDOFJointTrajectory, topics.REFERENCE.name, qos_profile(topics.REFERENCE.qos))
-        path_pub = self.create_publisher(Path, topics.PATH.name, qos_profile(topics.PATH.qos))
+            MultiDOFJointTrajectory, topics.REFERENCE.name,
+            qos_profile(topics.REFERENCE.qos.offered))
+        path_pub = self.create_publisher(Path, topics.PATH.name,
+                                         qos_profile(topics.PATH.qos.offered))
         resolution = values['path_resolution']
         assert isinstance(resolution, float)
         path_pub.publish(path_msg(self._types, self._now(), self._trajectory, resolution))

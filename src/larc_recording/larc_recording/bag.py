@@ -60,7 +60,7 @@ def jazzy_typestore() -> Any:
 
 def offered_qos_profile(spec: QosSpec) -> dict[str, Any]:
     """Return what a publisher with the contract QoS offers, in Jazzy's metadata layout."""
-    return {'history': 'keep_last', 'depth': spec.depth,
+    return {'history': 'keep_last', 'depth': spec.offered.depth,
             'reliability': 'reliable' if spec.reliable else 'best_effort',
             'durability': 'transient_local' if spec.transient_local else 'volatile',
             'deadline': dict(_INFINITE), 'lifespan': dict(_INFINITE),

@@ -31,7 +31,7 @@ from typing import Any
 from builtin_interfaces.msg import Time
 from larc_common import topics
 from larc_common.errors import UserError
-from larc_common.rclpy_adapters import declare_parameters, qos_profile
+from larc_common.rclpy_adapters import declare_parameters, qos_profile, WARN_PERIOD_S
 from larc_common.topics import absolute_name, TopicSpec, TRIAL_TOPICS
 from larc_recording.recording import (
     ConnectionWatch,
@@ -44,6 +44,7 @@ from larc_recording.recording import (
 )
 import rclpy
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -109,7 +110,7 @@ class RecorderNode(Node):
             # How far the recording got, for a lockstep simulator not to outrun it.
             self._progress_pub = self.create_publisher(
                 Header, absolute_name(topics.RECORDER_PROGRESS, config.namespace),
-                qos_profile(topics.RECORDER_PROGRESS.qos))
+                qos_profile(topics.RECORDER_PROGRESS.qos.offered))
             self._odometry_ns: int | None = None
             self._reported_ns: int | None = None
             self._progress_timer = self.create_timer(PROGRESS_PERIOD_S, self._on_progress,
@@ -131,7 +132,8 @@ class RecorderNode(Node):
         qos = replace(spec.qos, depth=max(spec.qos.depth, RECORD_DEPTH))
         self._recorded[name] = self.create_subscription(
             self._classes[spec.msgtype], name, partial(self._on_message, spec),
-            qos_profile(qos), raw=True)
+            qos_profile(qos), raw=True, event_callbacks=SubscriptionEventCallbacks(
+                message_lost=partial(self._on_message_lost, name)))
 
     def _on_gate_topics(self) -> None:
         if self._connected_at is None:
@@ -155,6 +157,14 @@ class RecorderNode(Node):
             self.recording.write(spec, bytes(data), self.get_clock().now().nanoseconds)
             if spec is topics.ODOMETRY:
                 self._odometry_ns = header_stamp_ns(data)
+
+    def _on_message_lost(self, name: str, status: Any) -> None:
+        """DDS gave up on messages of ``name`` before they reached the recorder: say so."""
+        self.recording.lost[name] = int(status.total_count)
+        self.get_logger().warning(
+            f'DDS lost {status.total_count_change} messages of {name} before the recorder '
+            f'took them ({status.total_count} so far): the bag has a gap there',
+            throttle_duration_sec=WARN_PERIOD_S)
 
     def _on_progress(self) -> None:
         newest = self._odometry_ns

@@ -266,6 +266,8 @@ class Recording:
         self.path = self._bag.path
         self.names = {spec.name: absolute_name(spec, namespace) for spec in topics}
         self.counts = dict.fromkeys(self.names, 0)
+        self.lost: dict[str, int] = {}
+        """Messages DDS reported lost before they reached the recorder, by absolute name."""
 
     def write(self, spec: TopicSpec, data: bytes, timestamp_ns: int) -> None:
         """Record the CDR ``data`` of one message on ``spec`` received at ``timestamp_ns``."""
@@ -287,7 +289,7 @@ class Recording:
         self._bag.abort()
 
     def summary(self) -> str:
-        """Return one line: messages per topic, the total and the bag path."""
+        """Return one line: messages per topic, the total, the bag path and what DDS lost."""
         written = ', '.join(f'{self.names[name]} {count}'
                             for name, count in self.counts.items() if count)
         silent = [self.names[name] for name, count in self.counts.items() if not count]
@@ -296,4 +298,7 @@ class Recording:
             line += f': {written}'
         if silent:
             line += '; none on ' + ', '.join(silent)
+        if self.lost:
+            line += '; DDS lost ' + ', '.join(f'{count} on {name}'
+                                              for name, count in self.lost.items())
         return line

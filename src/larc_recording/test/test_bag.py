@@ -129,6 +129,11 @@ def test_offered_qos_profile_is_the_contract_in_rmw_terms() -> None:
     best_effort = topics.QosSpec(depth=5, reliable=False)
     assert offered_qos_profile(best_effort)['reliability'] == 'best_effort'
     assert offered_qos_profile(best_effort)['durability'] == 'volatile'
+    # Control-rate publishers keep a deeper history than readers, and offer it.
+    assert topics.ODOMETRY.qos.depth == 10
+    assert offered_qos_profile(topics.ODOMETRY.qos)['depth'] == 1000
+    assert topics.ODOMETRY.qos.offered == topics.QosSpec(depth=1000, publisher_depth=1000)
+    assert topics.QosSpec(depth=50, publisher_depth=20).offered.depth == 50
 
 
 def test_mcap_file_is_laid_out_as_rosbag2s_mcap_plugin_writes_it(tmp_path: Path) -> None:

@@ -165,8 +165,10 @@ def test_recording_counts_per_topic_and_moves_a_complete_bag_into_place(
         recording.write(topics.ODOMETRY, _cdr_odometry(0.1 * i), 100 + i)
     assert not (tmp_path / 'bag').exists()
     bag = tmp_path / 'bag'
+    recording.lost['/v1/auv/wrench_command'] = 8  # what the node's message-lost event counts
     assert recording.close() == (f'3 messages in {bag}: /v1/auv/odometry 3; '
-                                 'none on /v1/auv/wrench_command')
+                                 'none on /v1/auv/wrench_command; '
+                                 'DDS lost 8 on /v1/auv/wrench_command')
     assert [p.name for p in tmp_path.iterdir()] == ['bag']
     with Reader(tmp_path / 'bag') as reader:
         assert [(c.topic, m) for c, m, _ in reader.messages()] == [
