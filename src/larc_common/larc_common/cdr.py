@@ -8,9 +8,10 @@ so these encoders pack their little-endian CDR bytes directly, with the constant
 (frame ids, sequence lengths, padding) precomputed, in about a microsecond, and the decoders
 read them back with ``struct``. Three users: the embedded runner records a trial with them,
 the learner reads bags with them, and the nodes publish and take their control-rate topics
-as serialised messages with them (rclpy's raw publications and subscriptions,
+serialised with them (rclpy's raw publications and subscriptions; larc_common's
 ``doc/wire.md``). Tests prove every encoder gives the bytes of the ``rosbags`` serialiser
-for ROS 2 Jazzy and of rclpy's, and that the decoders read what both write.
+for ROS 2 Jazzy, that rclpy reads them as the messages they stand for, and that the
+decoders read what both serialisers write.
 
 CDR rules used here: a 4-byte encapsulation header (``00 01 00 00``, little endian), then
 fields aligned to their size relative to the end of that header; strings are a uint32

@@ -3,8 +3,8 @@ The control-rate messages as CDR bytes, to and from the cores' types.
 
 The nodes publish and take ``auv/odometry``, the setpoints, the wrench command and the
 reference serialised (rclpy's raw publications and subscriptions): rclpy's conversion of
-each message to and from a Python object cost more than the cores' work per step (the
-figures are in larc_bringup's doc/graph.md). These functions pair the :mod:`larc_common.cdr`
+each message to and from a Python object cost more than the cores' work per step (profile
+and figures: larc_common's doc/wire.md). These functions pair the :mod:`larc_common.cdr`
 codecs with the frame rules of :mod:`larc_common.conversions`, so a serialised message
 means what its object would: the same frames accepted, the same values, the same errors
 (:class:`~larc_common.conversions.FrameError`, :class:`~larc_common.cdr.CdrLayoutError`,
