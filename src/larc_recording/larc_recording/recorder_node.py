@@ -44,7 +44,7 @@ from larc_recording.recording import (
 )
 import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.event_handler import SubscriptionEventCallbacks, UnsupportedEventTypeError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -90,6 +90,7 @@ class RecorderNode(Node):
                                    custom_data=config.custom_data)
         self._classes = classes
         self._namespace = config.namespace
+        self._lost_unreported = False  # the RMW has no message-lost event
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         try:
             self._recorded: dict[str, Any] = {}
@@ -130,10 +131,20 @@ class RecorderNode(Node):
     def _subscribe(self, spec: TopicSpec) -> None:
         name = absolute_name(spec, self._namespace)
         qos = replace(spec.qos, depth=max(spec.qos.depth, RECORD_DEPTH))
-        self._recorded[name] = self.create_subscription(
-            self._classes[spec.msgtype], name, partial(self._on_message, spec),
-            qos_profile(qos), raw=True, event_callbacks=SubscriptionEventCallbacks(
-                message_lost=partial(self._on_message_lost, name)))
+        msg_type, callback = self._classes[spec.msgtype], partial(self._on_message, spec)
+        try:
+            self._recorded[name] = self.create_subscription(
+                msg_type, name, callback, qos_profile(qos), raw=True,
+                event_callbacks=SubscriptionEventCallbacks(
+                    message_lost=partial(self._on_message_lost, name)))
+        except UnsupportedEventTypeError:
+            if not self._lost_unreported:
+                self.get_logger().warning(
+                    'this RMW does not report lost messages: only the counts of the bag '
+                    'can show a gap')
+            self._lost_unreported = True
+            self._recorded[name] = self.create_subscription(
+                msg_type, name, callback, qos_profile(qos), raw=True)
 
     def _on_gate_topics(self) -> None:
         if self._connected_at is None:

@@ -464,3 +464,34 @@ def test_the_progress_stamp_is_read_from_the_raw_odometry() -> None:
 
     assert header_stamp_ns(_cdr_odometry(12.345)) == 12_345_000_000
     assert header_stamp_ns(memoryview(_cdr_odometry(0.0))) == 0
+
+
+def test_recorder_on_an_rmw_without_message_lost_events_records_and_says_so(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # rmw_fastrtps reports lost messages; an RMW that cannot must not stop the recording.
+    rclpy = pytest.importorskip('rclpy', reason=REASON)
+    from larc_recording.recorder_node import RecorderNode
+    from rclpy.event_handler import UnsupportedEventTypeError
+    from rclpy.node import Node
+
+    create_subscription = Node.create_subscription
+    refused = []
+
+    def without_message_lost(self, *args, event_callbacks=None, **kwargs):
+        if event_callbacks is not None and event_callbacks.message_lost is not None:
+            refused.append(args[1])
+            raise UnsupportedEventTypeError('message lost events are not supported')
+        return create_subscription(self, *args, **kwargs)
+
+    monkeypatch.setattr(Node, 'create_subscription', without_message_lost)
+    rclpy.init(args=['--ros-args', '-p', f'output:={tmp_path / "bag"}'])
+    node = None
+    try:
+        node = RecorderNode()
+        assert node._lost_unreported
+        assert refused and sorted(node._recorded) == sorted(refused)  # each one subscribed
+        node.recording.abort()
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
