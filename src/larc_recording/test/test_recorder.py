@@ -484,7 +484,8 @@ def test_recorder_on_an_rmw_without_message_lost_events_records_and_says_so(
         return create_subscription(self, *args, **kwargs)
 
     monkeypatch.setattr(Node, 'create_subscription', without_message_lost)
-    rclpy.init(args=['--ros-args', '-p', f'output:={tmp_path / "bag"}'])
+    bag = tmp_path / 'bag'
+    rclpy.init(args=['--ros-args', '-p', f'output:={bag}'])
     node = None
     try:
         node = RecorderNode()
