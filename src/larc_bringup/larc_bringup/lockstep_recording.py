@@ -16,7 +16,7 @@ from larc_common import cdr, frames, topics
 from larc_common import conversions as cv
 from larc_common.stamps import NS_PER_S, stamp_ns, stamp_sec_nanosec
 from larc_common.state import VehicleState, Wrench5
-from larc_common.wire import covariance_from_diagonal
+from larc_common.wire import OdometryWriter
 from larc_dynamics_ctrl.controller import (
     ControlOutput,
     Decimator,
@@ -25,7 +25,7 @@ from larc_dynamics_ctrl.controller import (
 )
 from larc_dynamics_ctrl.messages import diagnostics_msg
 from larc_guidance.ffc_los import GuidanceOutput
-from larc_guidance.messages import path_msg, reference_fields
+from larc_guidance.messages import path_msg, ReferenceWriter
 from larc_guidance.trajectory import ReferenceSample, Trajectory
 from larc_recording.bag import BagRecorder
 
@@ -62,11 +62,10 @@ class LockstepRecorder:
             fsd, path_frame = topics.FRAME_BASE_LINK_FSD, topics.FRAME_PATH
             self._controller = controller
             self._clock = cdr.ClockEncoder()
-            self._odometry = cdr.OdometryEncoder(topics.FRAME_ODOM_NED, fsd)
             self._wrench = cdr.StampedVectorsEncoder(fsd, 6)
             self._twist = cdr.StampedVectorsEncoder(fsd, 6)
             self._path_vector = cdr.StampedVectorsEncoder(path_frame, 3)
-            self._reference = cdr.ReferenceEncoder(topics.FRAME_ODOM_NED, fsd)
+            self._reference = ReferenceWriter()
             self._tf = cdr.TransformEncoder(topics.FRAME_ODOM, topics.FRAME_BASE_LINK)
             names = controller.estimate_names
             self._estimates = (cdr.Float64ArrayEncoder(','.join(names), len(names))
@@ -74,8 +73,7 @@ class LockstepRecorder:
             self._estimates_gate = Decimator(estimates_period)
             self._diagnostics_gate = DiagnosticThrottle(diagnostics_period)
             pose_variance, twist_variance = noise_variances
-            self._pose_cov = covariance_from_diagonal(pose_variance)
-            self._twist_cov = covariance_from_diagonal(twist_variance)
+            self._odometry = OdometryWriter(pose_variance, twist_variance)
             self.bag.write(topics.TF_STATIC, self.bag.types.TFMessage(
                 transforms=cv.static_frame_transforms(self.bag.types)), 0)
             self.bag.write(topics.PATH, path_msg(self.bag.types, 0.0, trajectory, 1.0), 0)
@@ -110,15 +108,14 @@ class LockstepRecorder:
         poses = []
         for measured in odometry:
             x, y, z, theta, psi = measured.eta
-            u, v, w, q, r = measured.nu
+            # The quaternion once, for the odometry and the TF of the same pose.
             orientation = frames.euler_zyx_to_quaternion(0.0, theta, psi)
             # With odometry faults a released state may be older than the step.
             t_pose = measured.t
             pose_sec, pose_nanosec = ((sec, nanosec) if t_pose == t
                                       else stamp_sec_nanosec(t_pose))
-            write(topics.ODOMETRY, odometry_encoder.encode_stamp(
-                pose_sec, pose_nanosec, (x, y, z), orientation, self._pose_cov, (u, v, w),
-                (0.0, q, r), self._twist_cov), stamp)
+            write(topics.ODOMETRY, odometry_encoder.encode_pose(
+                pose_sec, pose_nanosec, (x, y, z), orientation, measured.nu), stamp)
             poses.append((pose_sec, pose_nanosec, (x, y, z), orientation))
         du, dv, dw, dq, dr = disturbance
         wrench = self._wrench.encode_stamp
@@ -127,9 +124,7 @@ class LockstepRecorder:
             command = output.command
             write(topics.WRENCH_COMMAND, wrench(sec, nanosec, command.tau1, 0.0, 0.0, 0.0,
                                                 command.tau2, command.tau3), stamp)
-        transform, velocity, acceleration = reference_fields(reference)
-        write(topics.REFERENCE, self._reference.encode_stamp(
-            sec, nanosec, transform, velocity, acceleration, reference.t), stamp)
+        write(topics.REFERENCE, self._reference.encode_stamp(sec, nanosec, reference), stamp)
         g = guidance
         if g is not None:
             twist = self._twist.encode_stamp

@@ -17,7 +17,7 @@ from __future__ import annotations
 from larc_common import cdr, frames
 from larc_common import conversions as cv
 from larc_common.stamps import NS_PER_S, seconds_from_sec_nanosec
-from larc_common.state import VehicleState, WrenchCommand
+from larc_common.state import Nu, VehicleState, WrenchCommand
 from larc_common.topics import FRAME_BASE_LINK_FSD, FRAME_ODOM_NED
 
 
@@ -79,7 +79,13 @@ class OdometryWriter:
     def encode(self, sec: int, nanosec: int, state: VehicleState) -> bytes:
         """Return the bytes of ``state`` stamped ``(sec, nanosec)`` (not ``state.t``)."""
         x, y, z, theta, psi = state.eta
-        u, v, w, q, r = state.nu
-        return self._encoder.encode_stamp(
-            sec, nanosec, (x, y, z), frames.euler_zyx_to_quaternion(0.0, theta, psi),
-            self._pose_covariance, (u, v, w), (0.0, q, r), self._twist_covariance)
+        return self.encode_pose(sec, nanosec, (x, y, z),
+                                frames.euler_zyx_to_quaternion(0.0, theta, psi), state.nu)
+
+    def encode_pose(self, sec: int, nanosec: int, position: frames.Vector3,
+                    orientation: frames.Quaternion, nu: Nu) -> bytes:
+        """Return :meth:`encode`'s bytes for a caller that has the quaternion already."""
+        u, v, w, q, r = nu
+        return self._encoder.encode_stamp(sec, nanosec, position, orientation,
+                                          self._pose_covariance, (u, v, w), (0.0, q, r),
+                                          self._twist_covariance)

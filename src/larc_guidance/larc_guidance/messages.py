@@ -115,6 +115,10 @@ class ReferenceWriter:
         """Return the bytes of the reference of ``sample`` published at ``stamp_s`` [s]."""
         return self._encoder.encode(stamp_s, *reference_fields(sample), sample.t)
 
+    def encode_stamp(self, sec: int, nanosec: int, sample: ReferenceSample) -> bytes:
+        """Return :meth:`encode`'s bytes for the stamp ``(sec, nanosec)``."""
+        return self._encoder.encode_stamp(sec, nanosec, *reference_fields(sample), sample.t)
+
 
 def sample_from_reference_cdr(data: bytes) -> tuple[int, float, ReferenceSample]:
     """

@@ -3,6 +3,7 @@
 import math
 
 from larc_common import conversions as cv
+from larc_common.stamps import stamp_sec_nanosec
 from larc_guidance.messages import (
     path_msg,
     reference_msg,
@@ -61,6 +62,8 @@ def test_serialised_reference_reads_as_its_message(t: float) -> None:
     # reference_msg builds, and reads back as sample_from_reference_msg reads it.
     sample = SEED.sample(t)
     data = ReferenceWriter().encode(t + 3.0, sample)
+    sec, nanosec = stamp_sec_nanosec(t + 3.0)
+    assert ReferenceWriter().encode_stamp(sec, nanosec, sample) == data
     msg = reference_msg(TYPES, t + 3.0, sample)
     assert data == bytes(STORE.serialize_cdr(msg, msg.__msgtype__))
     ns, stamp, back = sample_from_reference_cdr(data)
