@@ -161,10 +161,18 @@ class RecorderPace:
         return False
 
     def recorded(self, stamp_ns: int) -> bool:
-        """Take the recorder's progress; return whether a held step may now go."""
+        """
+        Take the recorder's progress; return whether the held step may go now.
+
+        A step released here is released once: the caller takes it, and later reports
+        release nothing until :meth:`may_step` holds another (a second release would step
+        from the next state before its command came).
+        """
         self.recorded_ns = max(self.recorded_ns, stamp_ns)
-        return self.held_ns is not None and \
-            self.held_ns - self.recorded_ns <= self.max_lag_ns
+        if self.held_ns is None or self.held_ns - self.recorded_ns > self.max_lag_ns:
+            return False
+        self.held_ns = None
+        return True
 
     def check(self, wall: float) -> None:
         """

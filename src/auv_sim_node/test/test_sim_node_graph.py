@@ -8,6 +8,7 @@ of its own (see test/ros_graph_helpers.py at the repository root).
 
 import importlib.util
 import itertools
+import json
 import math
 from pathlib import Path
 
@@ -193,9 +194,11 @@ def test_without_tf2_msgs_the_node_says_once_that_tf_is_off(tmp_path: Path) -> N
 def test_lockstep_waits_for_the_recorder_and_names_it_when_it_stops(tmp_path: Path) -> None:
     with graph.RosGraph(tmp_path, domain=207) as ros:
         # The start gate: t = 0 goes out once this probe listens and publishes commands.
+        report = tmp_path / 'timing.json'
         paced = graph.params_file(tmp_path, NODE_NAME, {
             'lockstep': True, 'max_recorder_lag': 0.05, 'lockstep_timeout': 3.0,
-            'start_after_subscribers': 1, 'start_after_command_publishers': 1})
+            'start_after_subscribers': 1, 'start_after_command_publishers': 1,
+            'timing_report': str(report)})
         sim = ros.start('auv_sim_node', SIM_FILE, paced)
         command_pub = ros.publisher(topics.WRENCH_COMMAND, msgs.WrenchStamped)
         progress_pub = ros.publisher(topics.RECORDER_PROGRESS, msgs.Header)
@@ -216,6 +219,9 @@ def test_lockstep_waits_for_the_recorder_and_names_it_when_it_stops(tmp_path: Pa
         # The step from t = 0.06 s would run 0.06 s ahead of a recording that reported
         # nothing: it waits.
         assert cv.seconds(odometry[-1].header.stamp) == pytest.approx(0.06)
+        # Reported twice (a recorder may repeat itself): the held step goes once, and the
+        # next one still waits for its own command.
+        progress_pub.publish(msgs.Header(stamp=odometry[-1].header.stamp))
         progress_pub.publish(msgs.Header(stamp=odometry[-1].header.stamp))
         ros.spin_until(lambda: answer() or cv.seconds(odometry[-1].header.stamp) >= 0.12,
                        'the steps the recorder allows')
@@ -226,3 +232,5 @@ def test_lockstep_waits_for_the_recorder_and_names_it_when_it_stops(tmp_path: Pa
         # No more progress: after lockstep_timeout the simulator ends, naming the recorder.
         assert sim.process.wait(timeout=10.0) == 1, sim.output
     assert 'the recorder reported no progress past t = 0.060 s within 3 s' in sim.output
+    timing = json.loads(report.read_text())
+    assert timing['steps'] == 12 and timing['late_steps'] == 0

@@ -42,8 +42,13 @@ def test_lockstep_waits_for_a_recorder_that_fell_behind() -> None:
     assert not pace.recorded(5_000_000)  # still 2.005 s behind the held state
     pace.check(wall=5.9)  # waited 4.9 s of the 5
     assert pace.recorded(10_000_000)  # exactly 2 s behind: the held step may go
-    assert pace.may_step(2 * second + 10_000_000, wall=6.0)
     assert pace.held_ns is None
+    # Released once: a report repeated, or the next one, before the next step asks
+    # releases nothing (a second release would step on without the next command).
+    assert not pace.recorded(10_000_000)
+    assert not pace.recorded(20_000_000)
+    pace.check(wall=60.0)  # nothing held: nothing overdue
+    assert pace.may_step(2 * second + 20_000_000, wall=60.0)
     assert not pace.recorded(3 * second)  # nothing held: nothing to release
     assert pace.recorded_ns == 3 * second and not pace.recorded(second)  # never backwards
 
