@@ -53,6 +53,7 @@ REPLY_TIMEOUT_S = 10.0
 _DOMAINS = range(150, 231)
 _STOP_TIMEOUT_S = 10.0
 _SETTLE_S = 0.3
+_RESEND_PERIOD_S = 0.5
 
 
 def executable(name: str) -> str:
@@ -293,6 +294,32 @@ class RosGraph:
                            else f'not within {timeout:g} s')
                 raise AssertionError(f'waiting for {what}: {problem}{logs}')
             self.executor.spin_once(timeout_sec=0.01)
+
+    def publish_until(self, sends: Sequence[tuple[Any, Any]], condition: Callable[[], bool],
+                      what: str, timeout: float = REPLY_TIMEOUT_S,
+                      period: float = _RESEND_PERIOD_S) -> None:
+        """
+        Publish each ``(publisher, message)`` every ``period`` [s] until ``condition()``.
+
+        For the first message to a node just started: the probe's side of a connection can
+        match before the node's does, and a volatile message sent in between never reaches
+        it. Resending costs nothing where the node drops what it already has (a repeated
+        stamp), and fails naming ``what`` after ``timeout`` [s] like :meth:`spin_until`.
+        """
+        resend = 0.0
+        deadline = time.monotonic() + timeout
+
+        def sent_or_done() -> bool:
+            nonlocal resend
+            if condition():
+                return True
+            if time.monotonic() >= resend:
+                for publisher, message in sends:
+                    publisher.publish(message)
+                resend = time.monotonic() + period
+            return False
+
+        self.spin_until(sent_or_done, what, deadline - time.monotonic())
 
     def spin_for(self, seconds: float) -> None:
         """Spin the probe for ``seconds`` of wall time."""

@@ -131,10 +131,11 @@ def test_guidance_answers_odometry_with_setpoints_of_exactly_its_stamp(tmp_path:
 
         # A wall-clock stamp with nanoseconds (a vehicle): float seconds would move it.
         first = 1_765_620_000 * NS + 123_456_789
-        reference_pub.publish(_reference(first, 10.0))
-        odometry_pub.publish(_odometry_on_the_route(first, 10.0))
-        ros.spin_until(lambda: answered(first), 'the setpoints of the odometry',
-                       graph.REPLY_TIMEOUT_S)
+        # Sent until answered: guidance's side may not have matched the probe yet, and a
+        # repeat changes nothing (one answer per stamp, asserted below).
+        ros.publish_until([(reference_pub, _reference(first, 10.0)),
+                           (odometry_pub, _odometry_on_the_route(first, 10.0))],
+                          lambda: answered(first), 'the setpoints of the odometry')
 
         # Odometry a second later, beyond max_reference_age of the newest reference: held
         # back until the reference of that time comes, then served with its own stamp.
