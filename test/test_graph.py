@@ -191,7 +191,16 @@ def test_a_node_that_dies_is_named_with_its_status_and_log(short_configs, tmp_pa
                                    capture_output=True, text=True, check=False).stdout.split()
             victim = int(found[0]) if found else None
         assert victim is not None, 'the controller never started'
-        time.sleep(2.0)
+        # Once the trial flies (the simulator's log says so; start-up takes seconds when
+        # the machine is busy), and a little into it.
+        def flying() -> bool:
+            return any('starting the trial at t = 0' in log.read_text() for log in
+                       tmp_path.glob(f'.{bag.name}.run-*/logs/auv_sim_node.log'))
+
+        while not flying() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert flying(), 'the trial never started'
+        time.sleep(1.0)
         os.kill(victim, 9)
         _, stderr = trial.communicate(timeout=120.0)
     finally:

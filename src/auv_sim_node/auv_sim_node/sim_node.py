@@ -27,7 +27,7 @@ from auv_sim_node.config import (
 )
 from auv_sim_node.faults import Release
 from auv_sim_node.loop_timing import LoopTiming
-from auv_sim_node.stepping import Lockstep, RecorderPace
+from auv_sim_node.stepping import Lockstep, RecorderPace, Settling, START_SETTLE_S
 from geometry_msgs.msg import WrenchStamped
 from larc_common import cdr, topics, wire
 from larc_common import conversions as cv
@@ -101,6 +101,7 @@ class AuvSimNode(Node):
                     transforms=cv.static_frame_transforms(self._types)))
 
         self._gate = config.start_gate
+        self._settling = Settling(START_SETTLE_S if self._gate.holds else 0.0)
         self._created = time.monotonic()
         self._started = False
         self._stamp_offset = 0.0  # ROS time of trial time 0 without /clock [s]
@@ -174,12 +175,15 @@ class AuvSimNode(Node):
                                      0 if self._clock_pub is None
                                      else self._clock_pub.get_subscription_count(),
                                      self._command_sub.get_publisher_count())
+        now = time.monotonic()
         if missing:
-            self._gate.check(missing, time.monotonic() - self._created,
-                             self._config.start_timeout)
+            self._settling.update(False, now)
+            self._gate.check(missing, now - self._created, self._config.start_timeout)
             self.get_logger().info('waiting for ' + ', '.join(missing),
                                    throttle_duration_sec=WARN_PERIOD_S)
             return
+        if not self._settling.update(True, now):
+            return  # the other side of the same connections (stepping.START_SETTLE_S)
         self._started = True
         if self._gate.holds:
             self.get_logger().info('the stack is connected: starting the trial at t = 0')

@@ -22,10 +22,11 @@ class StartGate:
     The matched connections the simulator waits for before it publishes trial time 0.
 
     Counts are of matched endpoints (DDS has connected them), not of graph entries: a
-    subscription the graph lists may not receive yet. Messages a reliable writer sends
-    after it matched a reader reach that reader even if the reader side matches a little
-    later, so the writer side's counts of the simulator's own topics are enough to lose
-    nothing of trial time 0.
+    subscription the graph lists may not receive yet. They are the simulator's side of each
+    connection only; the other side matches in the same discovery round, and Fast DDS
+    drops what a volatile writer sent before its reader matched it (eProsima/Fast-DDS#2641),
+    so the node publishes trial time 0 only once the counts have held for
+    :data:`START_SETTLE_S` (:class:`Settling`).
 
     Attributes
     ----------
@@ -70,6 +71,38 @@ class StartGate:
             raise LockstepTimeoutError(
                 f'the stack did not connect within {timeout:g} s: matched {seen}; a node did '
                 'not start or runs in another ROS domain')
+
+
+START_SETTLE_S = 0.5
+"""How long the start gate's counts hold before trial time 0 goes out [s of wall clock]: the
+readers' side of the same matches, as the recorder waits for the writers' side."""
+
+
+class Settling:
+    """
+    Whether a condition has held, without a break, for ``period`` seconds of wall clock.
+
+    Parameters
+    ----------
+    period
+        The unbroken time asked for [s], >= 0.
+
+    """
+
+    def __init__(self, period: float) -> None:
+        if not (math.isfinite(period) and period >= 0.0):
+            raise ValueError(f'settling period must be finite and >= 0, got {period!r}')
+        self.period = period
+        self._since: float | None = None
+
+    def update(self, holds: bool, wall: float) -> bool:
+        """Take the condition at wall time ``wall`` [s]; return whether it has settled."""
+        if not holds:
+            self._since = None
+            return False
+        if self._since is None:
+            self._since = wall
+        return wall - self._since >= self.period
 
 
 class Lockstep:

@@ -1,6 +1,14 @@
 """The simulator's start gate and lockstep rule, without ROS."""
 
-from auv_sim_node.stepping import Lockstep, LockstepTimeoutError, RecorderPace, StartGate
+import math
+
+from auv_sim_node.stepping import (
+    Lockstep,
+    LockstepTimeoutError,
+    RecorderPace,
+    Settling,
+    StartGate,
+)
 import pytest
 
 
@@ -32,6 +40,19 @@ def test_start_gate_timeout_names_what_is_missing():
     gate.check([], waited=50.0, timeout=10.0)
     with pytest.raises(LockstepTimeoutError, match='auv/odometry subscriptions 1/3'):
         gate.check(missing, waited=10.5, timeout=10.0)
+
+
+def test_the_gate_opens_once_its_counts_held_unbroken_for_the_settling_time() -> None:
+    settling = Settling(0.5)
+    assert not settling.update(True, wall=10.0)
+    assert not settling.update(True, wall=10.4)
+    assert not settling.update(False, wall=10.45)  # a match lost: start again
+    assert not settling.update(True, wall=10.5)
+    assert not settling.update(True, wall=10.99)
+    assert settling.update(True, wall=11.0)
+    assert Settling(0.0).update(True, wall=0.0)  # no gate: at once
+    with pytest.raises(ValueError, match='settling period'):
+        Settling(math.nan)
 
 
 def test_lockstep_waits_for_a_recorder_that_fell_behind() -> None:
