@@ -262,12 +262,20 @@ class DynamicController:
 
     def watchdog(self, t: float) -> ControlOutput | None:
         """
-        Step at time ``t`` [s] if no step happened for ``stale_timeout``, else None.
+        Return the zero wrench at ``t`` [s] when steps and an input have lapsed, else None.
 
-        Steps are normally driven by odometry; a timer calls this so that a vehicle whose
-        odometry stops receives a zero wrench instead of holding the last command.
+        It is due when no step happened for ``stale_timeout`` and an input is missing,
+        stale or not finite. Steps are normally driven by odometry; a timer calls this so
+        that a vehicle whose odometry (or guidance) stops receives a zero wrench instead of
+        holding the last command. Inputs still fresh mean a step of the odometry's own is
+        due (its last setpoint on the way, or a lost acceleration the next odometry steps
+        without): the watchdog does not run the law for it, or that odometry would get two
+        commands.
         """
         if t - self._t_last_step <= self.stale_timeout:
+            return None
+        newest = self._newest if self._newest > t else t
+        if self._fault(newest) is None:
             return None
         return self.step(t)
 

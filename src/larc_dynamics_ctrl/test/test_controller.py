@@ -84,6 +84,32 @@ def test_odometry_silence_is_caught_by_the_watchdog(sim, kind: str) -> None:
 
 
 @pytest.mark.parametrize('kind', ['arc', 'rc', 'pid'])
+def test_the_watchdog_never_answers_fresh_odometry_itself(sim, kind: str) -> None:
+    # After an outage the first odometry and its velocity setpoint are in, the acceleration
+    # not yet, when the watchdog's timer fires: the odometry-driven step must stay the only
+    # command for that odometry (the watchdog used to run the law for it, without its
+    # feedforward, and the step a second time).
+    controller = sim.make_controller(kind)
+    reference = sim.make_controller(kind)
+    for k in range(50):
+        feed(controller, 0.01 * k)
+        feed(reference, 0.01 * k)
+    assert is_zero(controller.watchdog(0.75)) and is_zero(reference.watchdog(0.75))
+    # 0.21 s after the watchdog's last zero, the stack is back.
+    controller.set_odometry(state(0.96))
+    controller.set_velocity_setpoint(0.96, 1.35, 0.05, 0.14)
+    assert controller.watchdog(0.96) is None
+    assert controller.watchdog(1.0) is None  # nor later, while the inputs are fresh
+    controller.set_acceleration_setpoint(0.96, 0.0, 0.0, 0.0)
+    out = controller.step(0.96)
+    expected = feed(reference, 0.96)  # the same history without the watchdog's calls
+    assert out.active and out == expected
+    # Stale again: the zero wrench.
+    out = controller.watchdog(1.2)
+    assert out is not None and is_zero(out) and out.message == 'odometry stale: zero wrench'
+
+
+@pytest.mark.parametrize('kind', ['arc', 'rc', 'pid'])
 @pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf])
 def test_non_finite_inputs_give_zero_wrench_then_control_resumes(sim, kind: str,
                                                                  bad: float) -> None:
