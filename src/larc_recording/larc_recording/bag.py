@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 import shutil
+import sqlite3
 from types import TracebackType
 from typing import Any, BinaryIO, Final, Protocol
 import uuid
@@ -183,14 +184,20 @@ class _Sqlite3Storage:
 
     def add_message(self, channel_id: int, log_time: int, data: bytes,
                     publish_time: int) -> None:
-        self._writer.write(self._connections[channel_id - 1], log_time, data)
+        try:
+            self._writer.write(self._connections[channel_id - 1], log_time, data)
+        except sqlite3.Error as exc:  # a full disk: the OSError the MCAP storage raises
+            raise OSError(f'cannot write {self.path}: {exc}') from exc
         self.message_counts[channel_id] = self.message_counts.get(channel_id, 0) + 1
         self.message_start_time = min(self.message_start_time, log_time)
         self.message_end_time = max(self.message_end_time, log_time)
 
     def close(self) -> None:
         # rosbags writes its own metadata.yaml here; BagRecorder replaces it with Jazzy's.
-        self._writer.close()
+        try:
+            self._writer.close()
+        except sqlite3.Error as exc:
+            raise OSError(f'cannot write {self.path}: {exc}') from exc
         if not self.path.is_file():
             raise FileNotFoundError(f'rosbags wrote no {self.path.name} in {self.path.parent}')
 
@@ -323,13 +330,24 @@ class BagRecorder:
                 _dump(_metadata(self._storage_name, self._storage, self._topics,
                                 self._custom_data)),
                 encoding='utf-8')
+            # The bag it replaces moves aside, into the staging directory, and goes only
+            # once the new one is in place: a failure in between puts it back, a kill leaves
+            # it in the staging directory.
+            replaced = None
             if self.path.exists() and self._overwrite:
-                shutil.rmtree(self.path)
-            self._partial.rename(self.path)
-            self._staging.rmdir()
+                replaced = self._staging / 'replaced'
+                self.path.rename(replaced)
+            try:
+                self._partial.rename(self.path)
+            except BaseException:
+                if replaced is not None:
+                    replaced.rename(self.path)
+                raise
         except BaseException:
             self.abort()
             raise
+        # The bag is complete and in place: what is left to remove cannot undo that.
+        shutil.rmtree(self._staging, ignore_errors=True)
         return self.path
 
     def abort(self) -> None:

@@ -2,6 +2,8 @@
 
 import io
 from pathlib import Path
+import subprocess
+import sys
 from typing import Any
 
 from larc_common import conversions as cv
@@ -224,6 +226,28 @@ def test_overwrite_replaces_a_bag_in_place(tmp_path: Path) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ['trial']
 
 
+def test_a_failed_overwrite_keeps_the_bag_it_would_have_replaced(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    path = tmp_path / 'trial'
+    _record(path, n=50)
+    before = {p.name: p.read_bytes() for p in path.iterdir()}
+    bag = BagRecorder(path, TOPICS, overwrite=True)
+    bag.write(topics.CLOCK, cv.clock_msg(bag.types, 0.0), 0)
+    rename = Path.rename
+
+    def failing(self: Path, target: Any) -> Path:
+        if self.name == 'trial' and Path(target) == path:  # the new bag moving into place
+            raise OSError(28, 'No space left on device')
+        return rename(self, target)
+
+    monkeypatch.setattr(Path, 'rename', failing)
+    with pytest.raises(OSError, match='No space left'):
+        bag.close()
+    monkeypatch.undo()
+    assert {p.name: p.read_bytes() for p in path.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['trial']
+
+
 def _mcap_calls(writer: Any, messages: int) -> None:
     """Drive an MCAP writer as a bag does, over several chunks and four channels."""
     writer.start(profile='ros2', library='larc-test')
@@ -330,3 +354,36 @@ def test_custom_data_goes_into_the_metadata_where_ros2_bag_record_puts_it(
     _record(tmp_path / 'plain', storage)
     plain = yaml.safe_load((tmp_path / 'plain' / 'metadata.yaml').read_text())
     assert plain['rosbag2_bagfile_information']['custom_data'] is None
+
+
+_FULL_DISK = """
+import resource, signal, sys
+from pathlib import Path
+from larc_common import topics
+from larc_recording.bag import BagRecorder
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # writes past the limit fail with EFBIG
+bag = BagRecorder(Path(sys.argv[1]), (topics.ODOMETRY,), storage=sys.argv[2])
+resource.setrlimit(resource.RLIMIT_FSIZE, (256 * 1024, 256 * 1024))
+try:
+    try:
+        for i in range(100_000):
+            bag.write_raw(topics.ODOMETRY, bytes(4) + bytes(700), i)
+        bag.close()
+    except BaseException:
+        bag.abort()
+        raise
+except OSError as exc:
+    print('OSError', exc)
+"""
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_a_full_disk_is_an_oserror_with_either_storage_and_leaves_nothing(
+        tmp_path: Path, storage: str) -> None:
+    # An OSError is what the recorder and the CLIs turn into their one-line message;
+    # sqlite3's own error would be a traceback. The file size limit stands in for the disk.
+    result = subprocess.run([sys.executable, '-c', _FULL_DISK, str(tmp_path / 'trial'),
+                             storage], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.startswith('OSError '), result.stdout
+    assert list(tmp_path.iterdir()) == []
