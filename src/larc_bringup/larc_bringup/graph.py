@@ -46,7 +46,9 @@ import yaml
 
 _POLL_S = 0.05
 _STOP_WAITS_S = (5.0, 3.0)  # after SIGINT, after SIGTERM; then SIGKILL
-_RECORDER_STOP_WAITS_S = (30.0, 5.0)  # closing a long trial's bag takes a while
+# After SIGINT: the recorder's drain (at most larc_recorder's DRAIN_LIMIT_S, 30 s) and
+# closing a long trial's bag, which takes a while.
+_RECORDER_STOP_WAITS_S = (45.0, 5.0)
 _DRAIN_S = 0.3  # lets the recorder take the last messages in flight before it stops
 TIMING_REPORT = 'auv_sim_node.timing.json'
 """The simulator's report of the loop's latency and late steps, beside the trial's logs."""

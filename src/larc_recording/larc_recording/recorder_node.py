@@ -35,6 +35,7 @@ from larc_common.rclpy_adapters import declare_parameters, qos_profile, WARN_PER
 from larc_common.topics import absolute_name, TopicSpec, TRIAL_TOPICS
 from larc_recording.recording import (
     ConnectionWatch,
+    Drain,
     message_class_path,
     NODE_NAME,
     plan_recording,
@@ -51,7 +52,7 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Header
 
 PROGRESS_PERIOD_S = 0.05
-"""Steady period of the progress reports on ``auv/recorder/progress`` [s] (when changed)."""
+"""Steady period of the progress reports on ``auv/recorder/progress`` [s], sent changed or not."""
 RECORD_DEPTH = 1000
 """History depth of the recording subscriptions: 10 s at 100 Hz of slack when the recorder
 falls behind a fast lockstep trial, where a depth of 10 would drop messages silently."""
@@ -113,7 +114,6 @@ class RecorderNode(Node):
                 Header, absolute_name(topics.RECORDER_PROGRESS, config.namespace),
                 qos_profile(topics.RECORDER_PROGRESS.qos.offered))
             self._odometry_ns: int | None = None
-            self._reported_ns: int | None = None
             self._progress_timer = self.create_timer(PROGRESS_PERIOD_S, self._on_progress,
                                                      clock=steady)
         except BaseException:
@@ -178,9 +178,11 @@ class RecorderNode(Node):
             throttle_duration_sec=WARN_PERIOD_S)
 
     def _on_progress(self) -> None:
+        # Every period, changed or not: the one report that would release a simulator held
+        # for the recorder can be lost while the simulator's side of the connection is
+        # still matching (eProsima/Fast-DDS#2641), and nothing new comes while it is held.
         newest = self._odometry_ns
-        if newest is not None and newest != self._reported_ns:
-            self._reported_ns = newest
+        if newest is not None:
             self._progress_pub.publish(Header(stamp=Time(sec=newest // 1_000_000_000,
                                                          nanosec=newest % 1_000_000_000)))
 
@@ -263,14 +265,15 @@ def _record(executor: SingleThreadedExecutor, node: RecorderNode) -> str:
             while rclpy.ok() and not _STOP_NS:
                 executor.spin_once(timeout_sec=0.1)
             # A timer callback also ends a spin_once: idle means no message for DRAIN_IDLE_S.
-            total, idle_since = node.recording.total, time.monotonic()
-            deadline = idle_since + DRAIN_LIMIT_S
-            while rclpy.ok() and time.monotonic() < deadline:
+            recording = node.recording
+            drain = Drain(recording.total, time.monotonic(), DRAIN_IDLE_S, DRAIN_LIMIT_S)
+            while rclpy.ok() and not drain.done(recording.total, time.monotonic()):
                 executor.spin_once(timeout_sec=DRAIN_IDLE_S)
-                if node.recording.total != total:
-                    total, idle_since = node.recording.total, time.monotonic()
-                elif time.monotonic() - idle_since >= DRAIN_IDLE_S:
-                    break
+            if drain.cut:
+                recording.drain_cut_after = DRAIN_LIMIT_S
+                node.get_logger().warning(
+                    f'stopped taking messages {DRAIN_LIMIT_S:g} s after the stop with more '
+                    'still arriving: the bag may end before the trial did')
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         return node.recording.close()

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from larc_common.files import OutputExistsError
 from larc_common.params import ParameterError, ParamSpec, ParamValue
-from larc_common.topics import absolute_name, TopicSpec
+from larc_common.topics import absolute_name, TopicSpec, TRIAL_TOPICS
 from larc_recording.bag import BagRecorder, COMPRESSIONS, STORAGES
 
 NODE_NAME = 'larc_recorder'
@@ -107,8 +107,28 @@ class RecorderConfig:
         if compression != 'none' and storage != 'mcap':
             raise ParameterError(f'parameter compression {compression!r} needs storage mcap '
                                  f'(sqlite3 cannot compress); set compression:=none')
+        namespace = str(namespace)
+        if not _valid_namespace(namespace):
+            raise ParameterError(f'parameter namespace {namespace!r} is not a ROS 2 namespace: '
+                                 'names of letters, digits and single underscores, not '
+                                 "starting with a digit, joined by '/', e.g. -p "
+                                 'namespace:=trial_1')
         last, first = values['subscribe_last'], values['connect_first']
         assert isinstance(last, tuple) and isinstance(first, tuple)
+        known = {spec.name for spec in TRIAL_TOPICS}
+        for parameter, names in (('subscribe_last', last), ('connect_first', first)):
+            unknown = sorted(str(name) for name in names if name and name not in known)
+            if unknown:
+                listed = ', '.join(unknown)
+                raise ParameterError(f'parameter {parameter} names {listed}, not '
+                                     'a trial topic; use the contract names of '
+                                     'larc_common.topics, e.g. auv/odometry')
+        both = sorted(str(name) for name in set(last) & set(first) if name)
+        if both:
+            listed = ', '.join(both)
+            raise ParameterError(f'{listed} is in both subscribe_last and '
+                                 'connect_first: a topic subscribed last cannot be waited '
+                                 'for first; keep it in one of them')
         custom = values['custom_data']
         assert isinstance(custom, tuple)
         custom_data = {}
@@ -118,10 +138,20 @@ class RecorderConfig:
                 raise ParameterError(f'parameter custom_data entry {entry!r} is not key=value, '
                                      "e.g. -p custom_data:=['command_delay_steps=2']")
             custom_data[key] = value
-        return cls(output=Path(output), storage=str(storage), namespace=str(namespace),
+        return cls(output=Path(output), storage=str(storage), namespace=namespace,
                    subscribe_last=tuple(str(name) for name in last if name),
                    connect_first=tuple(str(name) for name in first if name),
                    compression=str(compression), custom_data=custom_data)
+
+
+def _valid_namespace(namespace: str) -> bool:
+    """Whether ``namespace`` (slashes at its ends allowed) is a valid ROS 2 namespace."""
+    tokens = namespace.strip('/')
+    if not tokens:
+        return True
+    return all(token and (token[0].isascii() and (token[0].isalpha() or token[0] == '_'))
+               and all(c.isascii() and (c.isalnum() or c == '_') for c in token)
+               and '__' not in token for token in tokens.split('/'))
 
 
 def message_class_path(msgtype: str) -> tuple[str, str]:
@@ -268,6 +298,8 @@ class Recording:
         self.counts = dict.fromkeys(self.names, 0)
         self.lost: dict[str, int] = {}
         """Messages DDS reported lost before they reached the recorder, by absolute name."""
+        self.drain_cut_after: float | None = None
+        """Set when the drain after the stop ended at its limit [s], messages still coming."""
 
     def write(self, spec: TopicSpec, data: bytes, timestamp_ns: int) -> None:
         """Record the CDR ``data`` of one message on ``spec`` received at ``timestamp_ns``."""
@@ -301,4 +333,34 @@ class Recording:
         if self.lost:
             line += '; DDS lost ' + ', '.join(f'{count} on {name}'
                                               for name, count in self.lost.items())
+        if self.drain_cut_after is not None:
+            line += (f'; the drain stopped after {self.drain_cut_after:g} s with messages '
+                     'still arriving: the bag may end before the trial did')
         return line
+
+
+class Drain:
+    """
+    When the recorder stops taking, after a stop signal, the messages DDS received before it.
+
+    It takes them until none was written for ``idle_s`` or, at the latest, ``limit_s`` after
+    the stop [s, steady clock]; :attr:`cut` says the limit ended it with messages still being
+    written, which the recorder reports rather than end the bag silently short.
+    """
+
+    def __init__(self, total: int, now: float, idle_s: float, limit_s: float) -> None:
+        self._total, self._idle_since = total, now
+        self._deadline = now + limit_s
+        self.idle_s, self.limit_s = idle_s, limit_s
+        self.cut = False
+
+    def done(self, total: int, now: float) -> bool:
+        """Take the messages written so far at ``now``; return whether the drain is over."""
+        if total != self._total:
+            self._total, self._idle_since = total, now
+        elif now - self._idle_since >= self.idle_s:
+            return True
+        if now >= self._deadline:
+            self.cut = True
+            return True
+        return False

@@ -29,6 +29,7 @@ from larc_common.state import VehicleState, WrenchCommand
 from larc_recording.bag import jazzy_typestore
 from larc_recording.recording import (
     ConnectionWatch,
+    Drain,
     message_class_path,
     plan_recording,
     RecorderConfig,
@@ -105,6 +106,52 @@ def test_config_takes_custom_data_as_key_value_strings() -> None:
     for bad in ('no_equals', '=2'):
         with pytest.raises(ParameterError, match=f'custom_data entry {bad!r} is not key=value'):
             config(output='b', custom_data=(bad,))
+
+
+def test_config_refuses_a_bad_namespace_and_unknown_or_overlapping_gate_topics() -> None:
+    def config(**values: Any) -> RecorderConfig:
+        return RecorderConfig.from_values(resolve_parameters(SCHEMA, values, source='test'))
+
+    for good in ('', '/', 'trial_1', '/fleet/auv_2/', '_a/b9'):
+        assert config(output='b', namespace=good).namespace == good
+    # rclpy would raise InvalidTopicNameException at the first subscription: a traceback.
+    for bad in ('trial-1', '9a', 'a//b', 'a__b', 'a b', 'ä'):
+        with pytest.raises(ParameterError, match=f'namespace {bad!r} is not a ROS 2'):
+            config(output='b', namespace=bad)
+    with pytest.raises(ParameterError, match='connect_first names auv/odometri, not a trial'):
+        config(output='b', connect_first=('auv/wrench_command', 'auv/odometri'))
+    with pytest.raises(ParameterError, match='subscribe_last names odometry, not a trial'):
+        config(output='b', subscribe_last=('odometry',))
+    # The node would look up a subscription it has not made yet (a KeyError).
+    with pytest.raises(ParameterError, match='auv/odometry is in both subscribe_last and '
+                                             'connect_first'):
+        config(output='b', connect_first=('auv/odometry', 'auv/reference'))
+
+
+def test_the_drain_ends_when_idle_or_at_its_limit_and_says_which(tmp_path: Path) -> None:
+    drain = Drain(total=100, now=10.0, idle_s=0.3, limit_s=30.0)
+    assert not drain.done(100, 10.2)
+    assert not drain.done(150, 10.4)  # messages came: idle again from here
+    assert not drain.done(150, 10.6)
+    assert drain.done(150, 10.71) and not drain.cut  # idle for 0.3 s: all taken
+    busy = Drain(total=0, now=0.0, idle_s=0.3, limit_s=1.0)
+    # A backlog that outlasts the limit: ten messages every 0.1 s.
+    ended = next(k for k in range(1, 100) if busy.done(10 * k, k / 10))
+    assert busy.cut and ended == 10
+    # The cut is in the recorder's summary, not only in its log.
+    recording = Recording(tmp_path / 'bag', (topics.ODOMETRY,))
+    recording.write(topics.ODOMETRY, _cdr_odometry(0.0), 0)
+    recording.drain_cut_after = 30.0
+    assert recording.close().endswith('; the drain stopped after 30 s with messages still '
+                                      'arriving: the bag may end before the trial did')
+
+
+def test_the_supervisor_waits_out_the_recorders_drain_before_escalating() -> None:
+    pytest.importorskip('rclpy', reason='the recorder node needs rclpy')
+    from larc_bringup import graph
+    from larc_recording.recorder_node import DRAIN_LIMIT_S
+
+    assert graph._RECORDER_STOP_WAITS_S[0] > DRAIN_LIMIT_S + 10.0
 
 
 def test_config_takes_zstd_compression_for_mcap_only() -> None:
