@@ -93,10 +93,17 @@ class LoopTiming:
         if sent is not None:
             self._latencies.append(wall - sent)
 
-    def stepped(self, state_ns: int) -> None:
-        """Record a plant step from the state stamped ``state_ns`` with the held command."""
+    def stepped(self, state_ns: int, published: bool = True) -> None:
+        """
+        Record a plant step from the state stamped ``state_ns`` with the held command.
+
+        ``published``: whether that state went out (odometry faults withhold some). A step
+        from one withheld is late whatever the stamp of the held command: no command can
+        have been computed from it (a watchdog's zero stamped with the clock's time can
+        carry its stamp).
+        """
         self.steps += 1
-        if self._held_ns != state_ns:
+        if self._held_ns != state_ns or not published:
             self.late_steps += 1
 
     def summary(self) -> LoopTimingSummary:

@@ -60,6 +60,7 @@ class AuvSimNode(Node):
         self._hold = CommandHold()
         self._timing = LoopTiming()
         self._state_ns = 0  # stamp of the state last published
+        self._state_on_time = True  # whether that state went out (odometry faults)
         self._faults = build_faults(self._config)
         self._types = cv.message_types_from_rclpy()
         config = self._config
@@ -201,7 +202,7 @@ class AuvSimNode(Node):
         self._step()
 
     def _step(self) -> None:
-        self._timing.stepped(self._state_ns)
+        self._timing.stepped(self._state_ns, self._state_on_time)
         command = self._hold.command
         self._plant.step(command.tau1, command.tau2, command.tau3)
         self._answered(self._publish())
@@ -227,6 +228,7 @@ class AuvSimNode(Node):
         release = (Release(((odometry, measured),), on_time=True) if self._faults is None
                    else self._faults.offer((odometry, measured)))
         self._state_ns = ns_from_sec_nanosec(sec, nanosec)
+        self._state_on_time = release.on_time
         now = time.monotonic()
         if self._lockstep is not None and release.on_time:
             # Before the publication: the command may come back before publish() returns.

@@ -44,6 +44,19 @@ def test_a_step_with_an_older_command_or_none_is_late() -> None:
     assert 'late steps 3 of 4 (75.00 %)' in summary.line()
 
 
+def test_a_step_from_a_withheld_state_is_late_even_on_a_command_of_its_stamp() -> None:
+    timing = LoopTiming()
+    # The state of t = 0.05 is withheld (an odometry fault); the controller's watchdog
+    # sends a zero stamped 0.05 from the clock before the free step: no answer to it.
+    timing.command(5 * DT_NS, 1.0)
+    timing.stepped(5 * DT_NS, published=False)
+    timing.published(6 * DT_NS, 1.01)
+    timing.command(6 * DT_NS, 1.011)
+    timing.stepped(6 * DT_NS)
+    summary = timing.summary()
+    assert (summary.steps, summary.late_steps, summary.answered) == (2, 1, 1)
+
+
 def test_commands_for_odometry_never_published_or_long_gone_have_no_latency() -> None:
     timing = LoopTiming()
     timing.command(5 * DT_NS, 1.0)  # a watchdog's zero wrench, stamped on the node clock

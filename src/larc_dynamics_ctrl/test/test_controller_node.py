@@ -72,6 +72,14 @@ def test_node_steps_once_all_inputs_of_a_stamp_are_in_and_publishes_everything()
         assert len(sent['_wrench_pub']) == 3
         last = sent['_wrench_pub'][-1].header.stamp
         assert (last.sec, last.nanosec) == (stamp.sec, stamp.nanosec)
+        # Time goes back (a restarted simulator): the controller resets and the odometry is
+        # taken, not counted among the ignored ones.
+        ignored = node._gate.ignored_odometry
+        node._on_odometry(serialize_message(cv.odometry_msg(types, VehicleState(
+            t=0.5, eta=(0.0, 0.0, 5.0, 0.0, 0.0), nu=(1.35, 0.0, 0.0, 0.0, 0.1)))))
+        assert node._controller.resets == 1
+        assert node._gate.odometry_ns == 500_000_000
+        assert node._gate.ignored_odometry == ignored
     finally:
         if node is not None:
             node.destroy_node()
