@@ -9,6 +9,7 @@ from larc_bringup.cli import (
     campaign_main,
     check_trial_complete,
     compare_main,
+    incomplete_bag_line,
     repository_config,
     trial_main,
 )
@@ -182,3 +183,16 @@ def test_progress_in_a_log_is_one_line_per_tenth_of_the_route(tmp_path: Path, sh
                        str(tmp_path / 'pid'), '--config-dir', str(short_configs['dir'])]) == 0
     assert capsys.readouterr().err.splitlines() == [
         f'  PID: {6.0 * n:6.1f} / 60.0 s ({10 * n:3d} %)' for n in range(1, 11)]
+
+
+def test_a_graph_trial_says_when_its_bag_lacks_messages(tmp_path: Path) -> None:
+    log = tmp_path / 'larc_recorder.log'
+    assert incomplete_bag_line(tmp_path) is None  # no recorder log (a trial without one)
+    complete = 'larc_recorder: 3 messages in /b: /auv/odometry 3'
+    log.write_text(f'[INFO] [1.0] [larc_recorder]: all 13 topics connected\n{complete}\n')
+    assert incomplete_bag_line(tmp_path) is None
+    for clause in ('; DDS lost 4 on /auv/wrench_command',
+                   '; the drain stopped after 30 s with messages still arriving: the bag may '
+                   'end before the trial did'):
+        log.write_text(f'[WARN] [1.0] [larc_recorder]: DDS lost ...\n{complete}{clause}\n')
+        assert incomplete_bag_line(tmp_path) == f'the bag is incomplete: {complete}{clause}'

@@ -274,6 +274,20 @@ def _logged(log: Path, marker: str) -> str | None:
     return found[-1] if found else None
 
 
+def incomplete_bag_line(logs: Path) -> str | None:
+    """
+    Return the line saying a graph trial's bag lacks messages, from the recorder's log.
+
+    The supervisor checks the odometry against the simulator's count; what DDS lost of
+    another topic, or a drain cut at its limit, only the recorder's summary says, and it is
+    said with the trial rather than left in a log. None when the bag is complete.
+    """
+    summary = _logged(logs / 'larc_recorder.log', 'larc_recorder: ')
+    if summary is None or ('; DDS lost ' not in summary and '; the drain stopped' not in summary):
+        return None
+    return f'the bag is incomplete: {summary}'
+
+
 def _run(args: argparse.Namespace, label: str, controller: str | None, profile: Path | None,
          bag: Path, in_place: bool | None) -> TrialResult:
     settings = _settings(args, controller, profile, bag)
@@ -375,6 +389,9 @@ def _fly(args: argparse.Namespace, backend: str, label: str, controller: str | N
     line = (f'{label}: the node graph flew {reached:.1f} s in {result.wall_s:.1f} s wall '
             f'({reached / result.wall_s:.1f}x real time; CPU s: {cpu}{timing}); logs in '
             f'{result.logs}')
+    incomplete = incomplete_bag_line(result.logs)
+    if incomplete is not None:
+        line += '\n' + incomplete
     if inputs.sim.faults.enabled:
         # What the simulator injected and what the controller's step rule made of it.
         for node, marker in (('auv_sim_node', 'odometry faults: '),
