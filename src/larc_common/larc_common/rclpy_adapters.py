@@ -181,12 +181,12 @@ def make_executor(node: Node) -> Executor:
 
 
 ACK_WAIT_S = 3.5
-"""On a stop signal, the longest a node waits [s] for its readers to acknowledge what it
-published. A reliable sample that DDS still has to repair (a shared-memory port that was
-full on a loaded machine) is lost once its writer is destroyed: without the wait, a
-lagging recorder's bag could miss the trial's last messages. Readers acknowledge on the
-writer's heartbeat, every 3 s in Fast DDS by default, so the wait covers one period; it
-stays inside the graph's 5 s between SIGINT and SIGTERM."""
+"""On a stop signal (or a node on sim time ending itself), the longest a node waits [s] for
+its readers to acknowledge what it published. A reliable sample that DDS still has to
+repair (a shared-memory port that was full on a loaded machine) is lost once its writer is
+destroyed: without the wait, a lagging recorder's bag could miss the trial's last messages.
+Readers acknowledge on the writer's heartbeat, every 3 s in Fast DDS by default, so the
+wait covers one period; it stays inside the graph's 5 s between SIGINT and SIGTERM."""
 
 
 class StopRequest:
@@ -241,8 +241,9 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
     It spins in the executor of :func:`make_executor`. SIGINT and SIGTERM (a
     :class:`StopRequest`) end it with status 0 once the callback running has returned and
     its readers have acknowledged what it published (:data:`ACK_WAIT_S`; a warning names
-    the topics they did not); ``until`` ends it at once. A message that fails to take
-    while the context is up ("Unable to convert call argument '0'", ros2/rclpy#848) ends
+    the topics they did not); ``until`` ends it so too on sim time, and at once on the
+    wall clock. A message that fails to take while the context is up ("Unable to convert
+    call argument '0'", ros2/rclpy#848) ends
     the node: in the SingleThreadedExecutor it is raised between the callback group's
     ``beginning_execution`` and ``ending_execution``, which leaves the group held, and a
     node that spun on would never run a callback again; once something else shut the
@@ -260,16 +261,23 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
             # on the global executor at every call.
             executor = make_executor(node)
             executor.add_node(node)
+            ended = False
             try:
-                while (rclpy.ok() and stop.signum is None
-                       and (until is None or not until(node))):
+                while rclpy.ok() and stop.signum is None:
+                    if until is not None and until(node):
+                        ended = True
+                        break
                     executor.spin_once(timeout_sec=0.1)
             finally:
                 executor.shutdown(timeout_sec=0.0)
-            # Only on a signal: a node that ends itself (the trajectory publisher at the
-            # route's end) tells the graph the trial is over by exiting, and on the wall
-            # clock the plant flies on until it has.
-            if stop.signum is not None and rclpy.ok(context=node.context):
+            # On a signal, and when a node on sim time ends itself (the trajectory publisher
+            # at the route's end): a lagging recorder would otherwise lose the route's last
+            # references, and the lockstep plant cannot fly on meanwhile. On the wall clock a
+            # node that ends itself exits at once: it tells the graph the trial is over, and
+            # the plant flies on until it has.
+            sim_time = bool(node.get_parameter('use_sim_time').value)
+            if (stop.signum is not None or (ended and sim_time)) \
+                    and rclpy.ok(context=node.context):
                 late = await_acknowledgements(node, ACK_WAIT_S)
                 if late:
                     node.get_logger().warning(

@@ -260,9 +260,12 @@ def test_a_stop_signal_is_taken_between_callbacks_with_the_context_still_up(
 
 
 @pytest.mark.slow
-def test_a_node_that_ends_itself_exits_without_waiting(monkeypatch) -> None:
-    # The trajectory publisher ends the trial by exiting: on the wall clock the plant flies
-    # on while it waits, so only a stop signal waits for the readers.
+def test_a_node_that_ends_itself_waits_for_its_readers_on_sim_time_only(monkeypatch) -> None:
+    # The trajectory publisher ends the trial by exiting. On sim time (lockstep) nothing
+    # flies on meanwhile, and a lagging recorder needs its last references: it waits. On the
+    # wall clock the plant flies on while it waits, so it exits at once.
+    from rclpy.parameter import Parameter
+
     graph = pytest.importorskip('ros_graph_helpers')
     waited: list = []
     monkeypatch.setattr(adapters, 'await_acknowledgements',
@@ -271,4 +274,7 @@ def test_a_node_that_ends_itself_exits_without_waiting(monkeypatch) -> None:
         monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
         monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
         adapters.run_node('until_test', lambda: Node('until_test'), until=lambda node: True)
-    assert waited == []
+        assert waited == []
+        adapters.run_node('until_test', lambda: Node('until_test', parameter_overrides=[
+            Parameter('use_sim_time', value=True)]), until=lambda node: True)
+    assert waited == [adapters.ACK_WAIT_S]
