@@ -25,6 +25,7 @@ trajectory_publisher:
     trial_start: -1.0                # [s] ROS time of trial time 0; negative: first tick
     start_after_subscribers: 0       # first tick with this many auv/reference subscribers
     exit_when_complete: false        # the SIL launch sets true to end with the route
+    exit_after_readers: false        # the SIL launch sets true in lockstep
 
 ffc_los_guidance:
   ros__parameters:

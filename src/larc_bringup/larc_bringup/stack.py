@@ -149,6 +149,9 @@ def plan_stack(settings: StackSettings) -> list[NodeProcess]:
         trajectory.update(trial_start=-1.0, start_after_subscribers=2,
                           odometry_timeout=settings.odometry_timeout)
     lockstep = sim_time and settings.real_time_factor is None
+    # In lockstep the plant waits for the stack, so the trajectory publisher may wait for
+    # its readers' acknowledgements before it ends the trial; on the wall clock it may not.
+    trajectory['exit_after_readers'] = lockstep
     guidance: dict[str, ParamValue] = {
         **common, 'profile': '' if settings.profile is None else str(settings.profile)}
     if lockstep:

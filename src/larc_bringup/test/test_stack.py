@@ -36,6 +36,8 @@ def test_sim_trial_runs_every_node_on_sim_time_in_lockstep():
     assert plan['ffc_los_guidance'].overrides['max_reference_age'] == 0.0
     assert plan['larc_controller'].overrides['controller_type'] == 'rc'
     assert plan['trajectory_publisher'].role == 'done'
+    # The plant waits for the stack: the last references may wait for their readers.
+    assert plan['trajectory_publisher'].overrides['exit_after_readers'] is True
     assert plan['auv_sim_node'].role == 'simulator'
     assert plan['larc_recorder'].role == 'recorder'
     assert plan['larc_recorder'].overrides['output'] == '/tmp/bag'
@@ -54,6 +56,8 @@ def test_real_time_trial_keeps_the_files_pairing_limit():
     assert plan['auv_sim_node'].overrides['lockstep'] is False
     assert plan['auv_sim_node'].overrides['real_time_factor'] == 2.0
     assert 'max_reference_age' not in plan['ffc_los_guidance'].overrides
+    # On the wall clock the plant would fly on while the trajectory publisher waited.
+    assert plan['trajectory_publisher'].overrides['exit_after_readers'] is False
 
 
 def test_the_trials_latency_goes_to_the_simulator_in_its_own_types(tmp_path):

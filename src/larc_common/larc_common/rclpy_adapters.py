@@ -181,7 +181,7 @@ def make_executor(node: Node) -> Executor:
 
 
 ACK_WAIT_S = 3.5
-"""On a stop signal (or a node on sim time ending itself), the longest a node waits [s] for
+"""On a stop signal (or a node ending itself that asks to), the longest a node waits [s] for
 its readers to acknowledge what it published. A reliable sample that DDS still has to
 repair (a shared-memory port that was full on a loaded machine) is lost once its writer is
 destroyed: without the wait, a lagging recorder's bag could miss the trial's last messages.
@@ -241,10 +241,10 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
     It spins in the executor of :func:`make_executor`. SIGINT and SIGTERM (a
     :class:`StopRequest`) end it with status 0 once the callback running has returned and
     its readers have acknowledged what it published (:data:`ACK_WAIT_S`; a warning names
-    the topics they did not); ``until`` ends it so too on sim time, and at once on the
-    wall clock. A message that fails to take while the context is up ("Unable to convert
-    call argument '0'", ros2/rclpy#848) ends
-    the node: in the SingleThreadedExecutor it is raised between the callback group's
+    the topics they did not); ``until`` ends it so too if the node's
+    ``await_readers_at_end`` is true, else at once. A message that fails to take while the
+    context is up ("Unable to convert call argument '0'", ros2/rclpy#848) ends the node: in
+    the SingleThreadedExecutor it is raised between the callback group's
     ``beginning_execution`` and ``ending_execution``, which leaves the group held, and a
     node that spun on would never run a callback again; once something else shut the
     context down, it is that shutdown. A :class:`~larc_common.errors.UserError` (a bad
@@ -270,13 +270,13 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
                     executor.spin_once(timeout_sec=0.1)
             finally:
                 executor.shutdown(timeout_sec=0.0)
-            # On a signal, and when a node on sim time ends itself (the trajectory publisher
-            # at the route's end): a lagging recorder would otherwise lose the route's last
-            # references, and the lockstep plant cannot fly on meanwhile. On the wall clock a
+            # On a signal, and when a node ends itself and asks for it (the trajectory
+            # publisher at the route's end, in lockstep: a lagging recorder would otherwise
+            # lose the route's last references, and the plant waits meanwhile). Otherwise a
             # node that ends itself exits at once: it tells the graph the trial is over, and
-            # the plant flies on until it has.
-            sim_time = bool(node.get_parameter('use_sim_time').value)
-            if (stop.signum is not None or (ended and sim_time)) \
+            # on the wall clock the plant flies on until it has.
+            asked = bool(getattr(node, 'await_readers_at_end', False))
+            if (stop.signum is not None or (ended and asked)) \
                     and rclpy.ok(context=node.context):
                 late = await_acknowledgements(node, ACK_WAIT_S)
                 if late:

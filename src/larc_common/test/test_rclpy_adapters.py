@@ -260,21 +260,24 @@ def test_a_stop_signal_is_taken_between_callbacks_with_the_context_still_up(
 
 
 @pytest.mark.slow
-def test_a_node_that_ends_itself_waits_for_its_readers_on_sim_time_only(monkeypatch) -> None:
-    # The trajectory publisher ends the trial by exiting. On sim time (lockstep) nothing
-    # flies on meanwhile, and a lagging recorder needs its last references: it waits. On the
+def test_a_node_that_ends_itself_waits_for_its_readers_only_if_it_asks(monkeypatch) -> None:
+    # The trajectory publisher ends the trial by exiting. In lockstep nothing flies on
+    # meanwhile, and a lagging recorder needs its last references: it asks to wait. On the
     # wall clock the plant flies on while it waits, so it exits at once.
-    from rclpy.parameter import Parameter
-
     graph = pytest.importorskip('ros_graph_helpers')
     waited: list = []
     monkeypatch.setattr(adapters, 'await_acknowledgements',
                         lambda node, limit_s: waited.append(limit_s) or [])
+
+    def asking() -> Node:
+        node = Node('until_test')
+        node.await_readers_at_end = True  # type: ignore[attr-defined]
+        return node
+
     with graph.claimed_domain(228) as domain:
         monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
         monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
         adapters.run_node('until_test', lambda: Node('until_test'), until=lambda node: True)
         assert waited == []
-        adapters.run_node('until_test', lambda: Node('until_test', parameter_overrides=[
-            Parameter('use_sim_time', value=True)]), until=lambda node: True)
+        adapters.run_node('until_test', asking, until=lambda node: True)
     assert waited == [adapters.ACK_WAIT_S]

@@ -55,6 +55,10 @@ PUBLISHER_SCHEMA: tuple[ParamSpec, ...] = (
               'has this many subscribers (guidance, recorder)', 0, 100),
     ParamSpec('exit_when_complete', False,
               'end the node when the route is complete (a launch then shuts down)'),
+    ParamSpec('exit_after_readers', False,
+              'with exit_when_complete: first wait, at most 3.5 s, until every reader has '
+              'acknowledged the references, so that a lagging recorder gets the last ones; '
+              'for lockstep, where the plant waits (on the wall clock it would fly on)'),
     ParamSpec('odometry_timeout', 0.0,
               'with a negative trial_start: also wait for the first auv/odometry (the vehicle '
               'driver), and end with an error after this long without it [s]; 0: do not wait',

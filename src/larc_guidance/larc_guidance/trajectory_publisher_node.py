@@ -52,6 +52,8 @@ class TrajectoryPublisherNode(Node):
         path_pub.publish(path_msg(self._types, self._now(), self._trajectory, resolution))
         self._path_pub = path_pub  # keep the latched publisher alive
         self._exit_when_complete = bool(values['exit_when_complete'])
+        self.await_readers_at_end = bool(values['exit_after_readers'])
+        """Read by run_node: wait for the readers' acknowledgements before exiting."""
         wait = values['start_after_subscribers']
         assert isinstance(wait, int)
         self._start_after_subscribers = wait
