@@ -44,6 +44,7 @@ from larc_common.params import load_parameters, ParameterError, ParamValue
 from larc_dynamics_ctrl.config import NODE_NAME as CONTROLLER_NODE
 from larc_dynamics_ctrl.config import SCHEMA as CONTROLLER_SCHEMA
 from larc_guidance.config import build_trajectory, PUBLISHER_NODE, PUBLISHER_SCHEMA
+from larc_recording.recording import summary_says_incomplete
 
 CONTROLLER_CHOICES = ('larc', 'arc', 'rc', 'pid')
 _MAX_DELAY_STEPS = 1000  # the ranges of the simulator's parameters (auv_sim_node.config)
@@ -283,7 +284,7 @@ def incomplete_bag_line(logs: Path) -> str | None:
     said with the trial rather than left in a log. None when the bag is complete.
     """
     summary = _logged(logs / 'larc_recorder.log', 'larc_recorder: ')
-    if summary is None or ('; DDS lost ' not in summary and '; the drain stopped' not in summary):
+    if summary is None or not summary_says_incomplete(summary):
         return None
     return f'the bag is incomplete: {summary}'
 

@@ -234,15 +234,16 @@ def await_acknowledgements(node: Node, limit_s: float) -> list[str]:
 
 
 def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None = None,
-             until: Callable[[Any], bool] | None = None) -> None:
+             until: Callable[[Any], bool] | None = None,
+             await_readers: Callable[[Any], bool] | None = None) -> None:
     """
     Run a node the Jazzy way until a stop signal (or until ``until(node)`` holds).
 
     It spins in the executor of :func:`make_executor`. SIGINT and SIGTERM (a
     :class:`StopRequest`) end it with status 0 once the callback running has returned and
     its readers have acknowledged what it published (:data:`ACK_WAIT_S`; a warning names
-    the topics they did not); ``until`` ends it so too if the node's
-    ``await_readers_at_end`` is true, else at once. A message that fails to take while the
+    the topics they did not); ``until`` ends it so too if ``await_readers(node)`` holds,
+    else at once. A message that fails to take while the
     context is up ("Unable to convert call argument '0'", ros2/rclpy#848) ends the node: in
     the SingleThreadedExecutor it is raised between the callback group's
     ``beginning_execution`` and ``ending_execution``, which leaves the group held, and a
@@ -275,9 +276,8 @@ def run_node(name: str, make_node: Callable[[], Node], *, args: list[str] | None
             # lose the route's last references, and the plant waits meanwhile). Otherwise a
             # node that ends itself exits at once: it tells the graph the trial is over, and
             # on the wall clock the plant flies on until it has.
-            asked = bool(getattr(node, 'await_readers_at_end', False))
-            if (stop.signum is not None or (ended and asked)) \
-                    and rclpy.ok(context=node.context):
+            asked = ended and await_readers is not None and await_readers(node)
+            if (stop.signum is not None or asked) and rclpy.ok(context=node.context):
                 late = await_acknowledgements(node, ACK_WAIT_S)
                 if late:
                     node.get_logger().warning(

@@ -269,15 +269,12 @@ def test_a_node_that_ends_itself_waits_for_its_readers_only_if_it_asks(monkeypat
     monkeypatch.setattr(adapters, 'await_acknowledgements',
                         lambda node, limit_s: waited.append(limit_s) or [])
 
-    def asking() -> Node:
-        node = Node('until_test')
-        node.await_readers_at_end = True  # type: ignore[attr-defined]
-        return node
-
     with graph.claimed_domain(228) as domain:
         monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
         monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-        adapters.run_node('until_test', lambda: Node('until_test'), until=lambda node: True)
+        adapters.run_node('until_test', lambda: Node('until_test'), until=lambda node: True,
+                          await_readers=lambda node: False)
         assert waited == []
-        adapters.run_node('until_test', asking, until=lambda node: True)
+        adapters.run_node('until_test', lambda: Node('until_test'), until=lambda node: True,
+                          await_readers=lambda node: True)
     assert waited == [adapters.ACK_WAIT_S]

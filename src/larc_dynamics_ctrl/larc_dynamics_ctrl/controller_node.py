@@ -89,7 +89,6 @@ class ControllerNode(Node):
         if odometry is None:
             return
         ns, state = odometry
-        ignored = self._gate.ignored_odometry
         before, after = self._gate.on_odometry(ns)
         if before:  # the previous odometry's step, owed without its acceleration
             self._step()
@@ -97,10 +96,7 @@ class ControllerNode(Node):
         controller.set_odometry(state)
         if controller.resets != self._resets:
             self._resets = controller.resets
-            self._gate.reset()
-            # Taken after all: the gate's count of ignored odometry must not keep it.
-            self._gate.ignored_odometry = ignored
-            _, after = self._gate.on_odometry(ns)
+            after = self._gate.restart_at(ns)
             self.get_logger().info('odometry time went back: controller reset')
         if self._gate.odometry_ns == ns:  # not an out-of-order message the gate dropped
             self._held = ns

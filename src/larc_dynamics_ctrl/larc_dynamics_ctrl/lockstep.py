@@ -79,6 +79,18 @@ class StepGate:
         after = self._on_time() and self._step(ns)
         return bool(before), after
 
+    def restart_at(self, ns: int) -> bool:
+        """
+        Start over at the odometry ``ns`` the controller reset on (time went back).
+
+        :meth:`on_odometry` has just ignored it as older than the newest; it is taken now,
+        so it does not count among the ignored. Return whether to step on it.
+        """
+        if self.odometry_ns is not None and ns <= self.odometry_ns:
+            self.ignored_odometry -= 1
+        self.reset()
+        return self.on_odometry(ns)[1]
+
     def on_velocity(self, ns: int) -> bool:
         """Take a velocity setpoint stamp; return whether to step now."""
         self._remember(self._velocities, ns)

@@ -109,3 +109,12 @@ def test_a_reset_starts_over_at_the_new_times() -> None:
     node.gate.reset()  # the controller reset: a simulator restart, times start again
     node.held = None
     assert node.run('O1 A1 V1 O2 V2 A2') == [(5, 5), (1, 1), (2, 2)]
+
+
+def test_a_restart_takes_the_odometry_it_ignored_without_counting_it() -> None:
+    gate = StepGate()
+    assert gate.on_odometry(5 * DT_NS) == (False, False)
+    assert gate.on_odometry(1 * DT_NS) == (False, False) and gate.ignored_odometry == 1
+    assert gate.restart_at(1 * DT_NS) is False  # its setpoints are not in yet
+    assert gate.odometry_ns == 1 * DT_NS and gate.ignored_odometry == 0
+    assert gate.on_velocity(1 * DT_NS) is True  # no acceleration seen yet: it steps

@@ -52,8 +52,7 @@ class TrajectoryPublisherNode(Node):
         path_pub.publish(path_msg(self._types, self._now(), self._trajectory, resolution))
         self._path_pub = path_pub  # keep the latched publisher alive
         self._exit_when_complete = bool(values['exit_when_complete'])
-        self.await_readers_at_end = bool(values['exit_after_readers'])
-        """Read by run_node: wait for the readers' acknowledgements before exiting."""
+        self.exit_after_readers = bool(values['exit_after_readers'])
         wait = values['start_after_subscribers']
         assert isinstance(wait, int)
         self._start_after_subscribers = wait
@@ -138,7 +137,8 @@ class TrajectoryPublisherNode(Node):
 def main(args: list[str] | None = None) -> None:
     """Run the trajectory publisher until shutdown (or the route's end, if asked to exit)."""
     run_node(PUBLISHER_NODE, TrajectoryPublisherNode, args=args,
-             until=lambda node: bool(node.complete))
+             until=lambda node: bool(node.complete),
+             await_readers=lambda node: bool(node.exit_after_readers))
 
 
 if __name__ == '__main__':

@@ -270,9 +270,9 @@ def _record(executor: SingleThreadedExecutor, node: RecorderNode) -> str:
             while rclpy.ok() and not drain.done(recording.total, time.monotonic()):
                 executor.spin_once(timeout_sec=DRAIN_IDLE_S)
             if drain.cut:
-                recording.drain_cut_after = DRAIN_LIMIT_S
+                recording.drain_cut_after = drain.limit_s
                 node.get_logger().warning(
-                    f'stopped taking messages {DRAIN_LIMIT_S:g} s after the stop with more '
+                    f'stopped taking messages {drain.limit_s:g} s after the stop with more '
                     'still arriving: the bag may end before the trial did')
         except (KeyboardInterrupt, ExternalShutdownException):
             pass

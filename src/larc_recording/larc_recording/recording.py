@@ -331,12 +331,23 @@ class Recording:
         if silent:
             line += '; none on ' + ', '.join(silent)
         if self.lost:
-            line += '; DDS lost ' + ', '.join(f'{count} on {name}'
-                                              for name, count in self.lost.items())
+            line += LOST_CLAUSE + ', '.join(f'{count} on {name}'
+                                            for name, count in self.lost.items())
         if self.drain_cut_after is not None:
-            line += (f'; the drain stopped after {self.drain_cut_after:g} s with messages '
-                     'still arriving: the bag may end before the trial did')
+            line += (f'{DRAIN_CUT_CLAUSE}{self.drain_cut_after:g} s with messages still '
+                     'arriving: the bag may end before the trial did')
         return line
+
+
+LOST_CLAUSE = '; DDS lost '
+"""Opens the clause of :meth:`Recording.summary` that names messages DDS lost."""
+DRAIN_CUT_CLAUSE = '; the drain stopped after '
+"""Opens its clause saying the drain after the stop reached its limit."""
+
+
+def summary_says_incomplete(summary: str) -> bool:
+    """Return whether a :meth:`Recording.summary` line says the bag lacks messages."""
+    return LOST_CLAUSE in summary or DRAIN_CUT_CLAUSE in summary
 
 
 class Drain:
