@@ -176,6 +176,11 @@ class Plant:
         """Return the simulation time [s] (``t0 + k dt``, free of accumulated rounding)."""
         return self._t0 + self._steps * self.dt
 
+    def step_times(self, steps: int) -> list[float]:
+        """Return :attr:`t` now and after each of the next ``steps`` steps [s], bit for bit."""
+        t0, k0, dt = self._t0, self._steps, self.dt
+        return [t0 + (k0 + k) * dt for k in range(steps + 1)]
+
     @property
     def eta(self) -> Eta:
         """Return the current pose ``(x, y, z, theta, psi)``."""

@@ -24,6 +24,7 @@ import gc
 import math
 from pathlib import Path
 import time
+from typing import Any
 
 from auv_sim_node.command_hold import ZERO_COMMAND
 from auv_sim_node.config import build_faults, build_noise, build_plant
@@ -38,12 +39,14 @@ from larc_bringup.trial_inputs import (
 )
 from larc_common import conversions as cv
 from larc_common import frames, topics
+from larc_common.lanes import LANES, SCALAR
 from larc_common.stamps import NS_PER_S, seconds_from_sec_nanosec, stamp_ns, stamp_sec_nanosec
 from larc_common.state import Eta, Nu, VehicleState
 from larc_dynamics_ctrl.config import controller_from_config
 from larc_guidance.ffc_los import FfcLosGuidance, GuidanceOutput
 from larc_guidance.messages import reference_fields, sample_from_reference_fields
-from larc_guidance.trajectory import ReferenceSample, Trajectory
+from larc_guidance.trajectory import ReferenceSample, Trajectory, unstack_samples
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -139,6 +142,7 @@ def run_trial(settings: TrialSettings,
             diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances,
             custom_data=latency_custom_data(sim))
     references = route_references(trajectory)
+    references.prepare([stamp_ns(t) for t in plant.step_times(steps)])
     collector = TrialCollector(references) if collect else None
     report_every = max(1, steps // 100)
     try:
@@ -319,8 +323,11 @@ class RouteReferences:
     Every flight on a route samples the same reference at the same stamps and takes it
     through the same message round trips, so the values are functions of the route and the
     stamp alone; a campaign flies ARC, LARC k = 1..K, RC and PID on one route and computes
-    them once (:func:`route_references`). Each value is computed by :func:`reference_at` the
-    first time a stamp is asked for and then kept, so a table serves bit for bit what the
+    them once (:func:`route_references`). A flight first hands the table its stamps
+    (:meth:`prepare`), whose round trips are computed all at once on arrays of samples
+    (:mod:`larc_common.lanes`, the same code as for one sample, the same bits: 0.2 s rather
+    than 1.4 s for a 600 s route); a stamp not prepared is computed alone the first time it
+    is asked for (:func:`reference_at`). Either way a table serves bit for bit what the
     uncached round trips give.
 
     Memory: about 0.9 kB a sample kept, 53 MB for the received references of a 600 s route
@@ -333,10 +340,25 @@ class RouteReferences:
         self._trajectory = trajectory
         self._received: dict[int, ReferenceSample] = {}
         self._recorded: dict[int, ReferenceSample] = {}
+        # The received references of each prepare() as arrays, until recorded() needs them.
+        self._pending: list[tuple[list[int], ReferenceSample]] = []
 
     def __len__(self) -> int:
         """Return the stamps whose received reference is kept."""
         return len(self._received)
+
+    def prepare(self, stamps: Sequence[int]) -> None:
+        """Compute the received references of ``stamps`` [ns] not yet kept, all at once."""
+        received = self._received
+        missing = sorted({ns for ns in stamps if ns not in received})
+        if not missing:
+            return
+        trajectory = self._trajectory
+        # min(ns * 1e-9, duration), reference_at's trial time, for every stamp at once.
+        times = np.minimum(np.array(missing, dtype=np.int64) * 1e-9, trajectory.duration)
+        lanes = received_reference(trajectory.sample(times, LANES), LANES)
+        received.update(zip(missing, unstack_samples(lanes, len(missing)), strict=True))
+        self._pending.append((missing, lanes))
 
     def received(self, ns: int) -> ReferenceSample:
         """Return the reference guidance reads at ROS time ``ns`` (:func:`reference_at`)."""
@@ -351,11 +373,19 @@ class RouteReferences:
 
         The recorder writes the received reference's fields (:meth:`received`) and the
         reader reads them back: a second round trip, not the first one's value (the
-        quaternion's normalisation moves the last bits of about half the samples).
+        quaternion's normalisation moves the last bits of about half the samples). The
+        first call takes every received reference kept through it at once.
         """
         sample = self._recorded.get(ns)
         if sample is None:
-            sample = self._recorded[ns] = received_reference(self.received(ns))
+            recorded = self._recorded
+            for stamps, lanes in self._pending:
+                samples = unstack_samples(received_reference(lanes, LANES), len(stamps))
+                recorded.update(zip(stamps, samples, strict=True))
+            self._pending.clear()
+            sample = recorded.get(ns)
+            if sample is None:
+                sample = recorded[ns] = received_reference(self.received(ns))
         return sample
 
     def as_received(self, measured: VehicleState
@@ -410,9 +440,13 @@ def received_odometry(measured: VehicleState) -> VehicleState:
         (u, v, w), (0.0, q, r))
 
 
-def received_reference(sample: ReferenceSample) -> ReferenceSample:
-    """Return ``sample`` as read from its ``auv/reference`` message (fields, trial time)."""
-    transform, velocity, acceleration = reference_fields(sample)
-    dsec, dnanosec = stamp_sec_nanosec(sample.t)
-    return sample_from_reference_fields(seconds_from_sec_nanosec(dsec, dnanosec), transform,
-                                        velocity, acceleration)
+def received_reference(sample: ReferenceSample, xp: Any = SCALAR) -> ReferenceSample:
+    """
+    Return ``sample`` as read from its ``auv/reference`` message (fields, trial time).
+
+    ``xp``: a sample of floats, or of arrays of lanes (:mod:`larc_common.lanes`).
+    """
+    transform, velocity, acceleration = reference_fields(sample, xp)
+    dsec, dnanosec = stamp_sec_nanosec(sample.t, xp)
+    return sample_from_reference_fields(seconds_from_sec_nanosec(dsec, dnanosec, xp),
+                                        transform, velocity, acceleration, xp)

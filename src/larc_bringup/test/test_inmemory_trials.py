@@ -8,7 +8,7 @@ these must give the bag path's numbers bit for bit. The route is 30 s (10 s spir
 helix), disturbed from t = 0, with odometry noise and a command delay of two steps.
 """
 
-from dataclasses import replace
+from dataclasses import fields, replace
 from pathlib import Path
 import re
 import shutil
@@ -23,10 +23,12 @@ from larc_bringup.lockstep_runner import (
     received_reference,
     reference_at,
     route_references,
+    RouteReferences,
     run_trial,
     TrialResult,
 )
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
+from larc_common.lanes import LANES
 from larc_common.params import ParameterError
 from larc_common.state import VehicleState
 from larc_guidance.profile import (
@@ -34,6 +36,13 @@ from larc_guidance.profile import (
     load_profile,
     ProfileError,
     ProfileMetadata,
+)
+from larc_guidance.trajectory import (
+    NetCageSpiral,
+    ReferenceSample,
+    TrajectoryError,
+    unstack_samples,
+    WaypointRoute,
 )
 import numpy as np
 import pytest
@@ -285,6 +294,44 @@ def test_the_route_table_serves_the_uncached_round_trips_bit_for_bit(
     state = VehicleState(t=12.34, eta=(1.0, 2.0, 3.0, 0.1, 0.2),
                          nu=(0.5, 0.01, 0.02, 0.003, 0.004))
     assert table.as_received(state) == as_received(state, trajectory)
+
+
+def sample_bits(sample: ReferenceSample) -> list[str]:
+    """Every float of ``sample`` in hex: equal lists are equal bits (-0.0 is not 0.0)."""
+    values = []
+    for name in (field.name for field in fields(ReferenceSample)):
+        value = getattr(sample, name)
+        values.extend(float(v).hex() for v in (value if isinstance(value, tuple) else (value,)))
+    return values
+
+
+def test_a_prepared_route_table_serves_the_uncached_round_trips_bit_for_bit(
+        configs: dict[str, Path]) -> None:
+    trajectory = load_trial_inputs(settings(configs)).trajectory
+    assert isinstance(trajectory, NetCageSpiral)
+    # Both stages, the stage boundary's neighbourhood, the route's end and a stamp past it.
+    stamps = [*range(0, 30_000_000_001, 10_000_000), 30_004_000_000, 9_999_999_999,
+              10_000_000_001]
+    table = RouteReferences(trajectory)
+    table.prepare(stamps)
+    assert len(table) == len(stamps)
+    for ns in stamps:
+        received = table.received(ns)
+        assert sample_bits(received) == sample_bits(reference_at(trajectory, ns))
+        assert sample_bits(table.recorded(ns)) == sample_bits(received_reference(received))
+    # A stamp it was not given is computed alone, as before.
+    assert sample_bits(table.recorded(12_345_678_901)) == sample_bits(
+        received_reference(reference_at(trajectory, 12_345_678_901)))
+    # The lanes of a waypoint route are its samples one by one.
+    route = WaypointRoute(np.array([0.0, 10.0, 20.0, 30.0, 40.0]),
+                          np.array([[0.0, 0.0, 1.0], [10.0, 2.0, 1.5], [20.0, 8.0, 2.0],
+                                    [25.0, 18.0, 3.0], [26.0, 30.0, 4.0]]))
+    times = np.linspace(0.0, 40.0, 57)
+    lanes = unstack_samples(route.sample(times, LANES), times.size)
+    assert [sample_bits(s) for s in lanes] == [sample_bits(route.sample(t))
+                                               for t in times.tolist()]
+    with pytest.raises(TrajectoryError, match=r'trial time 40\.5 s is outside'):
+        trajectory.sample(np.array([1.0, 40.5, -1.0]), LANES)
 
 
 def test_one_route_is_kept_at_a_time(configs: dict[str, Path]) -> None:

@@ -4,12 +4,15 @@ Frames NED/FSD (cores, ``odom_ned``, ``base_link_fsd``) and ENU/FLU (``odom``, `
 Radians, metres, m/s, rad/s. Quaternions ``(x, y, z, w)``; ``q_a_b`` rotates ``b`` vectors
 into ``a``. Euler angles ZYX, ``R = Rz(yaw) Ry(pitch) Rx(roll)``. Returned quaternions are
 unit, with ``w > 0`` (or the first non-zero of ``x, y, z`` positive) and no ``-0.0``;
-wrapped angles lie in ``(-pi, pi]``. Plain ``math`` for the control loop. The conventions
-in full: ``src/larc_common/doc/frames.md``.
+wrapped angles lie in ``(-pi, pi]``. Plain ``math`` for the control loop; the conversions
+that a route's table computes for all its samples at once take ``xp``
+(:mod:`larc_common.lanes`). The conventions in full: ``src/larc_common/doc/frames.md``.
 """
 
 import math
-from typing import NoReturn, TypeAlias
+from typing import Any, NoReturn, TypeAlias
+
+from larc_common.lanes import SCALAR
 
 __all__ = [
     'Q_ENU_FROM_NED',
@@ -51,26 +54,35 @@ _Q_NED_FROM_ENU: Quaternion = (-_SQRT_HALF, -_SQRT_HALF, 0.0, 0.0)
 _Q_FSD_FROM_FLU: Quaternion = (-1.0, 0.0, 0.0, 0.0)
 
 
-def _normalized(x: float, y: float, z: float, w: float) -> Quaternion:
+def _normalized(x: float, y: float, z: float, w: float, xp: Any = SCALAR) -> Quaternion:
     """
     Return the unit, canonical quaternion; ValueError if non-finite or of zero norm.
 
     Canonical: ``q`` or ``-q``, whichever has ``w > 0`` (or the first non-zero of ``x, y, z``
     positive), with ``-0.0`` made ``+0.0``. Written in one function: it runs several times
-    per control step.
+    per control step. ``xp``: floats (:data:`~larc_common.lanes.SCALAR`) or arrays of lanes
+    (:data:`~larc_common.lanes.LANES`), the same bits in each.
     """
-    norm = math.hypot(x, y, z, w)
-    # One chained comparison for the usual case; NaN fails it too.
-    if not _MIN_QUATERNION_NORM <= norm < math.inf:
-        _refuse(x, y, z, w, norm)
+    norm = xp.hypot(x, y, z, w)
+    # NaN fails both comparisons too.
+    if not xp.all((norm >= _MIN_QUATERNION_NORM) & (norm < math.inf)):
+        _refuse_lanes(x, y, z, w, norm, xp)
     inv = 1.0 / norm
     x, y, z, w = x * inv, y * inv, z * inv, w * inv
-    if w < 0.0 or (
-        w == 0.0 and (x < 0.0 or (x == 0.0 and (y < 0.0 or (y == 0.0 and z < 0.0))))
-    ):
-        x, y, z, w = -x, -y, -z, -w
-    # Adding +0.0 turns -0.0 into +0.0 and leaves every other value unchanged.
-    return (x + 0.0, y + 0.0, z + 0.0, w + 0.0)
+    flip = w < 0.0
+    if xp.any(w == 0.0):  # rare: the first non-zero of x, y, z decides
+        flip = flip | ((w == 0.0) & ((x < 0.0) | ((x == 0.0) & (
+            (y < 0.0) | ((y == 0.0) & (z < 0.0))))))
+    # 1 or -1: multiplying by it is exact, as negation is. Adding +0.0 turns -0.0 into +0.0
+    # and leaves every other value unchanged.
+    sign = 1.0 - 2.0 * flip
+    return (x * sign + 0.0, y * sign + 0.0, z * sign + 0.0, w * sign + 0.0)
+
+
+def _refuse_lanes(x: Any, y: Any, z: Any, w: Any, norm: Any, xp: Any) -> NoReturn:
+    """Raise :func:`_refuse`'s error for the first lane whose norm is refused."""
+    refused = (norm < _MIN_QUATERNION_NORM) | (norm >= math.inf) | (norm != norm)
+    _refuse(*xp.first(refused, x, y, z, w, norm))
 
 
 def _refuse(x: float, y: float, z: float, w: float, norm: float) -> NoReturn:
@@ -108,9 +120,11 @@ def wrap_to_pi(angle: float) -> float:
     return wrapped + 0.0
 
 
-def normalize_quaternion(q: Quaternion) -> Quaternion:
+def normalize_quaternion(q: Quaternion, xp: Any = SCALAR) -> Quaternion:
     """
     Return ``q`` as a unit quaternion with canonical sign.
+
+    ``xp``: floats or arrays of lanes (:mod:`larc_common.lanes`).
 
     Raises
     ------
@@ -118,12 +132,15 @@ def normalize_quaternion(q: Quaternion) -> Quaternion:
         If a component is NaN or inf, or the norm is below ``1e-12``.
 
     """
-    return _normalized(q[0], q[1], q[2], q[3])
+    return _normalized(q[0], q[1], q[2], q[3], xp)
 
 
-def euler_zyx_to_quaternion(roll: float, pitch: float, yaw: float) -> Quaternion:
+def euler_zyx_to_quaternion(roll: float, pitch: float, yaw: float, xp: Any = SCALAR
+                            ) -> Quaternion:
     """
     Return the quaternion of ``Rz(yaw) Ry(pitch) Rx(roll)`` [rad], body to world.
+
+    ``xp``: floats or arrays of lanes (:mod:`larc_common.lanes`).
 
     Raises
     ------
@@ -131,27 +148,29 @@ def euler_zyx_to_quaternion(roll: float, pitch: float, yaw: float) -> Quaternion
         If an angle is not finite.
 
     """
-    cr = math.cos(0.5 * roll)
-    sr = math.sin(0.5 * roll)
-    cp = math.cos(0.5 * pitch)
-    sp = math.sin(0.5 * pitch)
-    cy = math.cos(0.5 * yaw)
-    sy = math.sin(0.5 * yaw)
+    cr = xp.cos(0.5 * roll)
+    sr = xp.sin(0.5 * roll)
+    cp = xp.cos(0.5 * pitch)
+    sp = xp.sin(0.5 * pitch)
+    cy = xp.cos(0.5 * yaw)
+    sy = xp.sin(0.5 * yaw)
     return _normalized(
         sr * cp * cy - cr * sp * sy,
         cr * sp * cy + sr * cp * sy,
         cr * cp * sy - sr * sp * cy,
         cr * cp * cy + sr * sp * sy,
+        xp,
     )
 
 
-def quaternion_to_euler_zyx(q: Quaternion) -> tuple[float, float, float]:
+def quaternion_to_euler_zyx(q: Quaternion, xp: Any = SCALAR) -> tuple[float, float, float]:
     """
     Return ``(roll, pitch, yaw)`` [rad] of ``q`` (normalized first).
 
     Roll and yaw in ``(-pi, pi]``, pitch in ``[-pi/2, pi/2]``, with no domain error near
     the poles; in gimbal lock (``cos(pitch) < 1e-10``) roll is 0 and yaw carries the whole
-    rotation about the vertical (``doc/frames.md``).
+    rotation about the vertical (``doc/frames.md``). ``xp``: floats or arrays of lanes
+    (:mod:`larc_common.lanes`).
 
     Raises
     ------
@@ -159,33 +178,34 @@ def quaternion_to_euler_zyx(q: Quaternion) -> tuple[float, float, float]:
         If ``q`` is zero or not finite.
 
     """
-    x, y, z, w = _normalized(q[0], q[1], q[2], q[3])
+    x, y, z, w = _normalized(q[0], q[1], q[2], q[3], xp)
     r00 = 1.0 - 2.0 * (y * y + z * z)
     r10 = 2.0 * (x * y + w * z)
-    # max(-1, min(1, .)) written out: the same value without two builtin calls.
-    sin_pitch = 2.0 * (w * y - x * z)
-    if not sin_pitch < 1.0:
-        sin_pitch = 1.0
-    if not sin_pitch > -1.0:
-        sin_pitch = -1.0
-    cos_pitch = math.hypot(r00, r10)
-    pitch = math.atan2(sin_pitch, cos_pitch)
+    # Rounding can carry it just past 1 in magnitude.
+    sin_pitch = xp.clip(2.0 * (w * y - x * z), -1.0, 1.0)
+    cos_pitch = xp.hypot(r00, r10)
+    pitch = xp.atan2(sin_pitch, cos_pitch)
     r01 = 2.0 * (x * y - w * z)
     r11 = 1.0 - 2.0 * (x * x + z * z)
-    if cos_pitch < _GIMBAL_LOCK_COS_PITCH:
-        # With roll = 0: R01 = -sin(yaw), R11 = cos(yaw) for any pitch.
-        return (0.0, pitch, wrap_to_pi(math.atan2(-r01, r11)))
-    yaw = math.atan2(r10, r00)
-    sy = math.sin(yaw)
-    cy = math.cos(yaw)
+    yaw = xp.atan2(r10, r00)
+    sy = xp.sin(yaw)
+    cy = xp.cos(yaw)
     r02 = 2.0 * (x * z + w * y)
     r12 = 2.0 * (y * z - w * x)
     # Row 1 of Rz(yaw)^T R is (0, cos(roll), -sin(roll)): roll from the yaw returned.
-    roll = math.atan2(sy * r02 - cy * r12, cy * r11 - sy * r01)
+    roll = xp.atan2(sy * r02 - cy * r12, cy * r11 - sy * r01)
     # wrap_to_pi of an atan2 of finite numbers, which lies in [-pi, pi] and which
-    # remainder(., 2 pi) returns unchanged: only -pi and -0.0 change.
-    return (math.pi if roll <= -math.pi else roll + 0.0, pitch,
-            math.pi if yaw <= -math.pi else yaw + 0.0)
+    # remainder(., 2 pi) returns unchanged: only -pi (adding exactly 2 pi) and -0.0 change.
+    roll = roll + 0.0 + _TWO_PI * (roll <= -math.pi)
+    yaw = yaw + 0.0 + _TWO_PI * (yaw <= -math.pi)
+    locked = cos_pitch < _GIMBAL_LOCK_COS_PITCH
+    if xp.any(locked):
+        # With roll = 0: R01 = -sin(yaw), R11 = cos(yaw) for any pitch.
+        about_vertical = xp.atan2(-r01, r11)
+        roll = xp.where(locked, 0.0, roll)
+        yaw = xp.where(locked, about_vertical + 0.0 + _TWO_PI * (about_vertical <= -math.pi),
+                       yaw)
+    return (roll, pitch, yaw)
 
 
 def pose_ned_fsd_to_enu_flu(position_ned: Vector3,

@@ -9,8 +9,10 @@ for the 10 ms hot path; where a caller needs the sines and cosines anyway, it pa
 from __future__ import annotations
 
 from math import cos, sin
+from typing import Any
 
 from larc_common.frames import Vector3
+from larc_common.lanes import SCALAR
 from larc_common.state import Eta
 
 # Each expression keeps its operation order: the graph and the embedded runner, and the
@@ -55,28 +57,30 @@ def angular_velocity_in_frame(theta: float, theta_rate: float, psi_rate: float) 
 
 
 def angular_rates_in_ned(psi: float, theta_rate: float, psi_rate: float, theta_accel: float,
-                         psi_accel: float) -> tuple[Vector3, Vector3]:
+                         psi_accel: float, xp: Any = SCALAR) -> tuple[Vector3, Vector3]:
     """
     Return the frame's angular velocity [rad/s] and its derivative [rad/s^2], both in NED.
 
     ``omega = (-sin(psi) theta', cos(psi) theta', psi')`` and ``omega'``, from the Euler
     rates [rad/s] and accelerations [rad/s^2]; :func:`euler_rates_from_ned` inverts it.
+    ``xp``: floats or arrays of lanes (:mod:`larc_common.lanes`).
     """
-    sp, cp = sin(psi), cos(psi)
+    sp, cp = xp.sin(psi), xp.cos(psi)
     return ((-sp * theta_rate, cp * theta_rate, psi_rate),
             (-cp * psi_rate * theta_rate - sp * theta_accel,
              -sp * psi_rate * theta_rate + cp * theta_accel, psi_accel))
 
 
-def euler_rates_from_ned(psi: float, omega: Vector3,
-                         omega_rate: Vector3) -> tuple[float, float, float, float]:
+def euler_rates_from_ned(psi: float, omega: Vector3, omega_rate: Vector3,
+                         xp: Any = SCALAR) -> tuple[float, float, float, float]:
     """
     Return ``(theta', psi', theta'', psi'')`` of the NED angular velocity and its derivative.
 
     The inverse of :func:`angular_rates_in_ned` [rad/s, rad/s^2]: ``theta' = -sin(psi)
     omega_x + cos(psi) omega_y``, ``psi' = omega_z``, and the same rows on ``omega'``
-    (the ``psi' theta'`` terms of ``omega'`` cancel there).
+    (the ``psi' theta'`` terms of ``omega'`` cancel there). ``xp``: floats or arrays of
+    lanes (:mod:`larc_common.lanes`).
     """
-    sp, cp = sin(psi), cos(psi)
+    sp, cp = xp.sin(psi), xp.cos(psi)
     return (-sp * omega[0] + cp * omega[1], omega[2],
             -sp * omega_rate[0] + cp * omega_rate[1], omega_rate[2])

@@ -26,6 +26,7 @@ from typing import Any
 from larc_common import cdr, frames
 from larc_common import conversions as cv
 from larc_common.kinematics import angular_rates_in_ned, euler_rates_from_ned
+from larc_common.lanes import SCALAR
 from larc_common.stamps import seconds_from_sec_nanosec, stamp_sec_nanosec
 from larc_common.topics import FRAME_BASE_LINK_FSD, FRAME_ODOM_NED
 from larc_common.wire import seconds_from_ns
@@ -37,18 +38,19 @@ def _duration(types: cv.MessageTypes, t: float) -> Any:
     return types.Duration(sec=sec, nanosec=nanosec)
 
 
-def reference_fields(sample: ReferenceSample
+def reference_fields(sample: ReferenceSample, xp: Any = SCALAR
                      ) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
     """
     Return the point's transform (translation, quaternion), velocity and acceleration.
 
     The twists' angular parts are the path frame's angular velocity in NED and its
-    derivative, from the Euler-angle rates of ``sample``.
+    derivative, from the Euler-angle rates of ``sample``. ``xp``: a sample of floats, or of
+    arrays of lanes (:mod:`larc_common.lanes`).
     """
-    qx, qy, qz, qw = frames.euler_zyx_to_quaternion(0.0, sample.theta_d, sample.psi_d)
+    qx, qy, qz, qw = frames.euler_zyx_to_quaternion(0.0, sample.theta_d, sample.psi_d, xp)
     omega, omega_rate = angular_rates_in_ned(sample.psi_d, sample.theta_d_rate,
                                              sample.psi_d_rate, sample.theta_d_accel,
-                                             sample.psi_d_accel)
+                                             sample.psi_d_accel, xp)
     return ((*sample.position, qx, qy, qz, qw), (*sample.velocity, *omega),
             (*sample.acceleration, *omega_rate))
 
@@ -141,23 +143,30 @@ def sample_from_reference_cdr(data: bytes) -> tuple[int, float, ReferenceSample]
 
 def sample_from_reference_fields(t: float, transform: tuple[float, ...],
                                  velocity: tuple[float, ...],
-                                 acceleration: tuple[float, ...]) -> ReferenceSample:
+                                 acceleration: tuple[float, ...],
+                                 xp: Any = SCALAR) -> ReferenceSample:
     """
     Return the sample of a reference point's fields at trial time ``t`` [s].
 
     ``transform`` is translation + quaternion (x, y, z, w); ``velocity`` and
-    ``acceleration`` are the linear and angular parts of the point's twists.
+    ``acceleration`` are the linear and angular parts of the point's twists. ``xp``: fields
+    of floats, or of arrays of lanes (:mod:`larc_common.lanes`).
     """
-    _, theta_d, psi_d = frames.quaternion_to_euler_zyx(
-        frames.normalize_quaternion((transform[3], transform[4], transform[5], transform[6])))
+    _, theta_d, psi_d = frames.quaternion_to_euler_zyx(frames.normalize_quaternion(
+        (transform[3], transform[4], transform[5], transform[6]), xp), xp)
     theta_d_rate, psi_d_rate, theta_d_accel, psi_d_accel = euler_rates_from_ned(
         psi_d, (velocity[3], velocity[4], velocity[5]),
-        (acceleration[3], acceleration[4], acceleration[5]))
-    linear_v = (velocity[0], velocity[1], velocity[2])
-    linear_a = (acceleration[0], acceleration[1], acceleration[2])
-    speed = math.sqrt(sum(c * c for c in linear_v))
-    speed_rate = (sum(a * b for a, b in zip(linear_v, linear_a, strict=True)) / speed
-                  if speed > 0.0 else 0.0)
+        (acceleration[3], acceleration[4], acceleration[5]), xp)
+    vx, vy, vz = linear_v = (velocity[0], velocity[1], velocity[2])
+    ax, ay, az = linear_a = (acceleration[0], acceleration[1], acceleration[2])
+    # Sums from 0.0, as sum() adds from 0: a lone -0.0 term gives +0.0.
+    speed = xp.sqrt(0.0 + vx * vx + vy * vy + vz * vz)
+    along = 0.0 + vx * ax + vy * ay + vz * az
+    moving = speed > 0.0
+    if xp.all(moving):
+        speed_rate = along / speed
+    else:  # standing still: no rate (a division by zero in those lanes otherwise)
+        speed_rate = xp.where(moving, along / xp.where(moving, speed, 1.0), 0.0)
     return ReferenceSample(
         t=t, position=(transform[0], transform[1], transform[2]), velocity=linear_v,
         acceleration=linear_a, speed=speed, speed_rate=speed_rate, theta_d=theta_d,

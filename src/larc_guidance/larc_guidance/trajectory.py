@@ -21,15 +21,17 @@ definition, which every product derived from it (feedforward profiles, bags) rec
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import asdict, dataclass
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, fields
 import hashlib
 import json
 import math
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 from larc_common.errors import UserError
 from larc_common.frames import Vector3
+from larc_common.lanes import SCALAR
 from larc_common.records import slot_init
 import numpy as np
 
@@ -86,8 +88,13 @@ class Trajectory(Protocol):
         """Hash of the definition, to tie derived products to the trajectory."""
         ...
 
-    def sample(self, t: float) -> ReferenceSample:
-        """Return the desired state at trial time ``t`` in ``[0, duration]``."""
+    def sample(self, t: float, xp: Any = SCALAR) -> ReferenceSample:
+        """
+        Return the desired state at trial time ``t`` in ``[0, duration]``.
+
+        ``xp``: one time, or an array of them, for a sample of arrays
+        (:mod:`larc_common.lanes`); each lane as the one time gives it, bit for bit.
+        """
         ...
 
 
@@ -101,25 +108,28 @@ _NO_POSITION: Vector3 = (math.nan, math.nan, math.nan)
 
 
 def path_angles(t: float, velocity: Vector3, acceleration: Vector3, jerk: Vector3,
-                psi_hint: float, position: Vector3 = _NO_POSITION) -> ReferenceSample:
+                psi_hint: float, position: Vector3 = _NO_POSITION,
+                xp: Any = SCALAR) -> ReferenceSample:
     """
     Build the reference sample at ``position`` [m] from the position derivatives at ``t``.
 
     ``psi_hint`` is a nearby value of the unwrapped path yaw; the result is the branch of
     ``atan2(y', x')`` closest to it. Raises TrajectoryError where the path stands still.
+    ``xp``: floats or arrays of samples (:mod:`larc_common.lanes`).
     """
     vx, vy, vz = velocity
     ax, ay, az = acceleration
     jx, jy, jz = jerk
     h2 = vx * vx + vy * vy
-    h = math.sqrt(h2)
+    h = xp.sqrt(h2)
     speed2 = h2 + vz * vz
-    speed = math.sqrt(speed2)
-    if h < 1e-9:
-        raise TrajectoryError(f'the route has no horizontal motion at t = {t:.3f} s, so its '
+    speed = xp.sqrt(speed2)
+    if xp.any(h < 1e-9):
+        (at,) = xp.first(h < 1e-9, t)
+        raise TrajectoryError(f'the route has no horizontal motion at t = {at:.3f} s, so its '
                               'path yaw is undefined; give every waypoint leg some travel')
-    raw = math.atan2(vy, vx)
-    psi = raw + 2.0 * math.pi * round((psi_hint - raw) / (2.0 * math.pi))
+    raw = xp.atan2(vy, vx)
+    psi = raw + 2.0 * math.pi * xp.round((psi_hint - raw) / (2.0 * math.pi))
     # psi' = (x' y'' - y' x'') / h^2 and its derivative by the quotient rule.
     cross = vx * ay - vy * ax
     cross_dot = vx * jy - vy * jx
@@ -138,7 +148,7 @@ def path_angles(t: float, velocity: Vector3, acceleration: Vector3, jerk: Vector
         t=t, position=position, velocity=velocity,
         acceleration=acceleration, speed=speed,
         speed_rate=(vx * ax + vy * ay + vz * az) / speed,
-        theta_d=math.atan2(-vz, h), psi_d=psi, theta_d_rate=theta_rate, psi_d_rate=psi_rate,
+        theta_d=xp.atan2(-vz, h), psi_d=psi, theta_d_rate=theta_rate, psi_d_rate=psi_rate,
         theta_d_accel=theta_accel, psi_d_accel=psi_accel)
 
 
@@ -194,40 +204,65 @@ class NetCageSpiral:
         """Hash of the geometry."""
         return definition_id('net_cage_spiral', asdict(self))
 
-    def _derivatives(self, t: float) -> tuple[Vector3, Vector3, Vector3, Vector3, float]:
+    def _derivatives(self, t: float, xp: Any = SCALAR
+                     ) -> tuple[Vector3, Vector3, Vector3, Vector3, float]:
+        spiral = t <= self.spiral_duration
+        if xp.all(spiral):
+            return self._spiral(t, xp)
+        if not xp.any(spiral):
+            return self._helix(t, xp)
+        # Samples of both stages: each stage's formulas on every sample, then the right one.
+        both: Any = zip(self._spiral(t, xp), self._helix(t, xp), strict=True)
+        return tuple(  # type: ignore[return-value]
+            tuple(xp.where(spiral, a, b) for a, b in zip(s, h, strict=True))
+            if isinstance(s, tuple) else xp.where(spiral, s, h) for s, h in both)
+
+    def _spiral(self, t: float, xp: Any) -> tuple[Vector3, Vector3, Vector3, Vector3, float]:
         big_r, t1, w1 = self.cage_radius, self.spiral_duration, self.spiral_turn_rate
-        if t <= t1:
-            rate = big_r / t1
-            r = rate * t
-            phi = w1 * t
-            c, s = math.cos(phi), math.sin(phi)
-            # d^k/dt^k of r (cos phi, sin phi) with r' = rate, r'' = 0.
-            position = (r * c, r * s, self.start_depth)
-            velocity = (rate * c - r * w1 * s, rate * s + r * w1 * c, 0.0)
-            acceleration = (-2.0 * rate * w1 * s - r * w1 * w1 * c,
-                            2.0 * rate * w1 * c - r * w1 * w1 * s, 0.0)
-            jerk = (-3.0 * rate * w1 * w1 * c + r * w1**3 * s,
-                    -3.0 * rate * w1 * w1 * s - r * w1**3 * c, 0.0)
-            psi_hint = phi + math.atan2(r * w1, rate)
-        else:
-            w2 = self.helix_turn_rate
-            phi = w1 * t1 + w2 * (t - t1)
-            c, s = math.cos(phi), math.sin(phi)
-            climb = self.depth_span / self.helix_duration
-            position = (big_r * c, big_r * s, self.start_depth + climb * (t - t1))
-            velocity = (-big_r * w2 * s, big_r * w2 * c, climb)
-            acceleration = (-big_r * w2 * w2 * c, -big_r * w2 * w2 * s, 0.0)
-            jerk = (big_r * w2**3 * s, -big_r * w2**3 * c, 0.0)
-            psi_hint = phi + math.copysign(0.5 * math.pi, w2)
+        rate = big_r / t1
+        r = rate * t
+        phi = w1 * t
+        c, s = xp.cos(phi), xp.sin(phi)
+        # d^k/dt^k of r (cos phi, sin phi) with r' = rate, r'' = 0.
+        position = (r * c, r * s, self.start_depth)
+        velocity = (rate * c - r * w1 * s, rate * s + r * w1 * c, 0.0)
+        acceleration = (-2.0 * rate * w1 * s - r * w1 * w1 * c,
+                        2.0 * rate * w1 * c - r * w1 * w1 * s, 0.0)
+        jerk = (-3.0 * rate * w1 * w1 * c + r * w1**3 * s,
+                -3.0 * rate * w1 * w1 * s - r * w1**3 * c, 0.0)
+        psi_hint = phi + xp.atan2(r * w1, rate)
         return position, velocity, acceleration, jerk, psi_hint
 
-    def sample(self, t: float) -> ReferenceSample:
-        """Return the desired state at trial time ``t`` [s] (analytic derivatives)."""
-        if not 0.0 <= t <= self.duration:
-            raise TrajectoryError(f'trial time {t!r} s is outside the route [0, '
-                                  f'{self.duration!r}] s')
-        position, velocity, acceleration, jerk, psi_hint = self._derivatives(t)
-        return path_angles(t, velocity, acceleration, jerk, psi_hint, position)
+    def _helix(self, t: float, xp: Any) -> tuple[Vector3, Vector3, Vector3, Vector3, float]:
+        big_r, t1, w1 = self.cage_radius, self.spiral_duration, self.spiral_turn_rate
+        w2 = self.helix_turn_rate
+        phi = w1 * t1 + w2 * (t - t1)
+        c, s = xp.cos(phi), xp.sin(phi)
+        climb = self.depth_span / self.helix_duration
+        position = (big_r * c, big_r * s, self.start_depth + climb * (t - t1))
+        velocity = (-big_r * w2 * s, big_r * w2 * c, climb)
+        acceleration = (-big_r * w2 * w2 * c, -big_r * w2 * w2 * s, 0.0)
+        jerk = (big_r * w2**3 * s, -big_r * w2**3 * c, 0.0)
+        psi_hint = phi + math.copysign(0.5 * math.pi, w2)
+        return position, velocity, acceleration, jerk, psi_hint
+
+    def sample(self, t: float, xp: Any = SCALAR) -> ReferenceSample:
+        """
+        Return the desired state at trial time ``t`` [s] (analytic derivatives).
+
+        ``xp``: one time, or an array of them (:mod:`larc_common.lanes`).
+        """
+        _require_on_route(t, self.duration, xp)
+        position, velocity, acceleration, jerk, psi_hint = self._derivatives(t, xp)
+        return path_angles(t, velocity, acceleration, jerk, psi_hint, position, xp)
+
+
+def _require_on_route(t: float, duration: float, xp: Any) -> None:
+    """Raise TrajectoryError unless every ``t`` lies in ``[0, duration]`` [s]."""
+    outside = (t < 0.0) | (t > duration) | (t != t)  # NaN is outside too
+    if xp.any(outside):
+        (at,) = xp.first(outside, t)
+        raise TrajectoryError(f'trial time {at!r} s is outside the route [0, {duration!r}] s')
 
 
 class WaypointRoute:
@@ -324,17 +359,49 @@ class WaypointRoute:
         """Hash of the waypoints and the smoothing."""
         return self._id
 
-    def sample(self, t: float) -> ReferenceSample:
-        """Return the desired state at trial time ``t`` [s] (spline derivatives)."""
-        if not 0.0 <= t <= self._duration:
-            raise TrajectoryError(f'trial time {t!r} s is outside the route [0, '
-                                  f'{self._duration!r}] s')
+    def sample(self, t: float, xp: Any = SCALAR) -> ReferenceSample:
+        """
+        Return the desired state at trial time ``t`` [s] (spline derivatives).
+
+        ``xp``: one time, or an array of them (:mod:`larc_common.lanes`), sampled one by
+        one: scipy's splines are not checked to give the same bits on an array.
+        """
+        _require_on_route(t, self._duration, xp)
+        if xp is not SCALAR:
+            return stack_samples([self.sample(x) for x in np.asarray(t, float).tolist()])
         position = (float(self._splines[0](t)), float(self._splines[1](t)),
                     float(self._splines[2](t)))
         d = [[float(self._derivs[k][n](t)) for k in range(3)] for n in range(3)]
         hint = float(np.interp(t, self._table_t, self._table_psi))
         return path_angles(t, (d[0][0], d[0][1], d[0][2]), (d[1][0], d[1][1], d[1][2]),
                            (d[2][0], d[2][1], d[2][2]), hint, position)
+
+
+_SAMPLE_FIELDS = tuple(field.name for field in fields(ReferenceSample))
+_VECTOR_FIELDS = ('position', 'velocity', 'acceleration')
+
+
+def stack_samples(samples: Sequence[ReferenceSample]) -> ReferenceSample:
+    """Return one sample whose fields are arrays over ``samples`` (lanes), for ``LANES``."""
+    columns: dict[str, Any] = {}
+    for name in _SAMPLE_FIELDS:
+        values = [getattr(sample, name) for sample in samples]
+        columns[name] = (tuple(np.array(values, dtype=float).T) if name in _VECTOR_FIELDS
+                         else np.array(values, dtype=float))
+    return ReferenceSample(**columns)
+
+
+def unstack_samples(lanes: ReferenceSample, count: int) -> list[ReferenceSample]:
+    """Return the ``count`` samples of a sample of lanes (a scalar field is every lane's)."""
+    columns = []
+    for name in _SAMPLE_FIELDS:
+        value = getattr(lanes, name)
+        if name in _VECTOR_FIELDS:
+            columns.append(list(zip(*(np.broadcast_to(c, (count,)).tolist() for c in value),
+                                    strict=True)))
+        else:
+            columns.append(np.broadcast_to(value, (count,)).tolist())
+    return list(map(ReferenceSample, *columns))
 
 
 def extrapolate(sample: ReferenceSample, dt: float) -> ReferenceSample:

@@ -1,0 +1,101 @@
+"""
+One source for a float and for a NumPy array of lanes, with the same bits in every lane.
+
+A core function written against a namespace ``xp`` (the array-API idiom, as in SciPy)
+computes on plain floats with :data:`SCALAR` (``math``, the 10 ms loop's fast path) or on
+many samples at once with :data:`LANES`: every sample of a route, every row of a trial,
+later every trial of a campaign (``src/larc_common/doc/lanes.md``). A branch is written as
+a selection (``xp.where``, which computes both sides) or, where one side is rare, as the
+common case followed by ``if xp.any(rare): value = xp.where(rare, ..., value)``, which costs
+the scalar path one test.
+
+Bit for bit: ``+ - * /`` are IEEE operations in both. NumPy's float64 ``sin``, ``cos`` and
+``sqrt`` return ``math``'s values on the machines this project runs on (a test checks it:
+``test_lanes.py``); its ``arctan2``, ``hypot`` and ``arctan`` do not (a few in 10^4 to 10^2
+of arguments differ in the last bit), so :data:`LANES` computes those with ``math``, lane
+by lane, which costs about 0.1 us a lane.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+import math
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+__all__ = ['LANES', 'SCALAR']
+
+
+def _select(condition: Any, if_true: Any, if_false: Any) -> Any:
+    return if_true if condition else if_false
+
+
+def _clip(x: float, low: float, high: float) -> float:
+    if low > x:
+        return low
+    return high if high < x else x
+
+
+def _first(mask: Any, *values: float) -> tuple[float, ...]:
+    return values
+
+
+SCALAR = SimpleNamespace(
+    sin=math.sin, cos=math.cos, sqrt=math.sqrt, atan=math.atan, atan2=math.atan2,
+    hypot=math.hypot, where=_select, clip=_clip, all=bool, any=bool, first=_first,
+    round=round, float=float)
+"""
+Plain floats: ``math``; ``where(c, a, b)`` is ``a if c else b``; ``all`` and ``any`` are
+``bool`` (one lane); ``first(mask, *values)`` returns the values (of the one lane);
+``round`` rounds half to even to an int, ``float`` converts an int.
+"""
+
+
+def _lanewise(function: Callable[..., float]) -> Callable[..., np.ndarray]:
+    """Return ``function`` of ``math`` applied lane by lane, as a float64 array."""
+    def apply(*arrays: Any) -> np.ndarray:
+        columns = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays))
+        shape = columns[0].shape
+        values = [function(*args) for args in zip(*(c.ravel().tolist() for c in columns),
+                                                   strict=True)]
+        return np.array(values, dtype=float).reshape(shape)
+    apply.__name__ = function.__name__
+    apply.__doc__ = f'``math.{function.__name__}`` lane by lane (NumPy differs in last bits).'
+    return apply
+
+
+def _all_lanes(condition: Any) -> bool:
+    return bool(np.all(condition))
+
+
+def _any_lane(condition: Any) -> bool:
+    return bool(np.any(condition))
+
+
+def _first_lane(mask: Any, *values: Any) -> tuple[float, ...]:
+    arrays = np.broadcast_arrays(mask, *values)
+    index = np.unravel_index(int(np.argmax(arrays[0])), arrays[0].shape)
+    return tuple(float(a[index]) for a in arrays[1:])
+
+
+def _round_lanes(values: Any) -> np.ndarray:
+    rounded: np.ndarray = np.rint(values).astype(np.int64)
+    return rounded
+
+
+def _float_lanes(values: Any) -> np.ndarray:
+    return np.asarray(values, dtype=float)
+
+
+LANES = SimpleNamespace(
+    sin=np.sin, cos=np.cos, sqrt=np.sqrt, atan=_lanewise(math.atan),
+    atan2=_lanewise(math.atan2), hypot=_lanewise(math.hypot), where=np.where, clip=np.clip,
+    all=_all_lanes, any=_any_lane, first=_first_lane, round=_round_lanes, float=_float_lanes)
+"""
+NumPy arrays of lanes, each lane bit for bit what :data:`SCALAR` gives on it;
+``first(mask, *values)`` returns the values of the first lane where ``mask`` holds, as
+floats (for an error message); ``round`` rounds half to even to int64 (exact below
+2^53), ``float`` converts int64 to float64.
+"""
