@@ -1,8 +1,9 @@
 """Odometry noise statistics and reproducibility."""
 
 import math
+import random
 
-from auv_sim_node.sensor_noise import NoiseLevels, OdometryNoise
+from auv_sim_node.sensor_noise import GaussianStream, NoiseLevels, OdometryNoise
 from larc_common.state import VehicleState
 import numpy as np
 import pytest
@@ -33,3 +34,37 @@ def test_covariance_diagonals_and_validation() -> None:
     assert LEVELS.pose_variance() == pytest.approx((0.25, 0.25, 0.25, 0.0, 1e-4, 1e-4))
     with pytest.raises(ValueError, match='position'):
         NoiseLevels(position=-1.0)
+
+
+def gauss_noise(levels: NoiseLevels, seed: int, state: VehicleState) -> VehicleState:
+    """What ``apply`` returned when it called ``random.Random(seed).gauss`` ten times."""
+    g = random.Random(seed).gauss
+    x, y, z, th, ps = state.eta
+    u, v, w, q, r = state.nu
+    sp, sa = levels.position, levels.attitude
+    sv, sw = levels.linear_velocity, levels.angular_velocity
+    return VehicleState(
+        t=state.t,
+        eta=(x + g(0.0, sp), y + g(0.0, sp), z + g(0.0, sp), th + g(0.0, sa), ps + g(0.0, sa)),
+        nu=(u + g(0.0, sv), v + g(0.0, sv), w + g(0.0, sv), q + g(0.0, sw), r + g(0.0, sw)))
+
+
+@pytest.mark.parametrize('seed', [0, 1, 7, 2**31 + 5, 2**40 + 3])
+def test_the_stream_is_random_gauss_bit_for_bit_across_blocks(seed: int) -> None:
+    stream, reference = GaussianStream(seed), random.Random(seed)
+    # Takes of odd and even sizes, across several block boundaries.
+    taken: list[float] = []
+    for size in [10, 3, 1, GaussianStream.BLOCK - 5, 10, GaussianStream.BLOCK * 2 + 1] * 2:
+        taken.extend(stream.take(size))
+    expected = [reference.gauss(0.0, 1.0) for _ in range(len(taken))]
+    assert [v.hex() for v in taken] == [v.hex() for v in expected]
+
+
+def test_noisy_odometry_is_what_random_gauss_gave_it_signed_zeros_included() -> None:
+    zero = VehicleState(t=1.0, eta=(-0.0,) * 5, nu=(-0.0,) * 5)
+    for levels in (LEVELS, NoiseLevels(position=0.0, attitude=0.02)):
+        for state in (STATE, zero):
+            got = OdometryNoise(levels, seed=5).apply(state)
+            expected = gauss_noise(levels, 5, state)
+            assert [v.hex() for v in got.eta + got.nu] == [v.hex() for v in
+                                                          expected.eta + expected.nu]

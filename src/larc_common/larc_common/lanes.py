@@ -11,9 +11,9 @@ the scalar path one test.
 
 Bit for bit: ``+ - * /`` are IEEE operations in both. NumPy's float64 ``sin``, ``cos`` and
 ``sqrt`` return ``math``'s values on the machines this project runs on (a test checks it:
-``test_lanes.py``); its ``arctan2``, ``hypot`` and ``arctan`` do not (a few in 10^4 to 10^2
-of arguments differ in the last bit), so :data:`LANES` computes those with ``math``, lane
-by lane, which costs about 0.1 us a lane.
+``test_lanes.py``); its ``arctan2``, ``hypot``, ``arctan`` and ``log`` do not (a few in
+10^4 to 10^2 of arguments differ in the last bit), so :data:`LANES` computes those with
+``math``, lane by lane, which costs about 0.1 us a lane.
 """
 
 from __future__ import annotations
@@ -44,8 +44,8 @@ def _first(mask: Any, *values: float) -> tuple[float, ...]:
 
 SCALAR = SimpleNamespace(
     sin=math.sin, cos=math.cos, sqrt=math.sqrt, atan=math.atan, atan2=math.atan2,
-    hypot=math.hypot, where=_select, clip=_clip, all=bool, any=bool, first=_first,
-    round=round, float=float)
+    hypot=math.hypot, log=math.log, where=_select, clip=_clip, all=bool, any=bool,
+    first=_first, round=round, float=float)
 """
 Plain floats: ``math``; ``where(c, a, b)`` is ``a if c else b``; ``all`` and ``any`` are
 ``bool`` (one lane); ``first(mask, *values)`` returns the values (of the one lane);
@@ -91,7 +91,8 @@ def _float_lanes(values: Any) -> np.ndarray:
 
 LANES = SimpleNamespace(
     sin=np.sin, cos=np.cos, sqrt=np.sqrt, atan=_lanewise(math.atan),
-    atan2=_lanewise(math.atan2), hypot=_lanewise(math.hypot), where=np.where, clip=np.clip,
+    atan2=_lanewise(math.atan2), hypot=_lanewise(math.hypot), log=_lanewise(math.log),
+    where=np.where, clip=np.clip,
     all=_all_lanes, any=_any_lane, first=_first_lane, round=_round_lanes, float=_float_lanes)
 """
 NumPy arrays of lanes, each lane bit for bit what :data:`SCALAR` gives on it;
