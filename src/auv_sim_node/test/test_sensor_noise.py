@@ -37,7 +37,7 @@ def test_covariance_diagonals_and_validation() -> None:
 
 
 def gauss_noise(levels: NoiseLevels, seed: int, state: VehicleState) -> VehicleState:
-    """What ``apply`` returned when it called ``random.Random(seed).gauss`` ten times."""
+    """Return what ``apply`` gave when it called ``random.Random(seed).gauss`` ten times."""
     g = random.Random(seed).gauss
     x, y, z, th, ps = state.eta
     u, v, w, q, r = state.nu
