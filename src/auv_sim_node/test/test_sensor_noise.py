@@ -66,5 +66,5 @@ def test_noisy_odometry_is_what_random_gauss_gave_it_signed_zeros_included() -> 
         for state in (STATE, zero):
             got = OdometryNoise(levels, seed=5).apply(state)
             expected = gauss_noise(levels, 5, state)
-            assert [v.hex() for v in got.eta + got.nu] == [v.hex() for v in
-                                                          expected.eta + expected.nu]
+            wanted = expected.eta + expected.nu
+            assert [v.hex() for v in got.eta + got.nu] == [v.hex() for v in wanted]

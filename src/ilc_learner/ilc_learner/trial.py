@@ -8,22 +8,26 @@ embedded runner's); the feedforward when recorded. The pairing rules and why are
 
 from __future__ import annotations
 
-from bisect import bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass
-from itertools import pairwise
 import math
-from operator import itemgetter
 from pathlib import Path
 from typing import Any
 
 from larc_common import cdr, topics
 from larc_common import conversions as cv
 from larc_common.errors import UserError
+from larc_common.lanes import LANES
 from larc_common.state import VehicleState
 from larc_guidance.ffc_los import attitude_errors, serret_frenet_error
 from larc_guidance.messages import sample_from_reference_fields
-from larc_guidance.trajectory import reference_for, ReferenceSample
+from larc_guidance.trajectory import (
+    extrapolate,
+    full_samples,
+    ReferenceSample,
+    stack_samples,
+    take_samples,
+)
 import numpy as np
 from rosbags.rosbag2 import Reader, ReaderError
 
@@ -244,9 +248,10 @@ def trial_from_messages(odometry: Sequence[tuple[int, VehicleState | None]],
     """
     Pair a trial's decoded messages by :func:`read_trial`'s rules and return the trial.
 
-    :func:`read_trial` calls it on what it decodes from a bag; the embedded runner on the
-    same messages kept in memory (``run_trial(..., collect=True)``), so both trials are one
-    computation and equal bit for bit.
+    :func:`read_trial` calls it on what it decodes from a bag. It hands the messages to
+    :func:`trial_from_arrays`, which the embedded runner calls on the same messages kept in
+    memory (``run_trial(..., collect=True)``), so both trials are one computation and equal
+    bit for bit.
 
     Parameters
     ----------
@@ -274,70 +279,127 @@ def trial_from_messages(odometry: Sequence[tuple[int, VehicleState | None]],
     if len(odometry) < 2 or not reference_samples:
         raise BagError(f'{source} holds {len(odometry)} odometry and {len(reference_samples)} '
                        'reference messages; a trial needs both throughout')
-    # Out of order or twice: sorting by header stamp is stable and the dict keeps the last
-    # value of a key, so one message per stamp, the last recorded. Strictly increasing stamps
-    # (a bag without faults, a trial kept in memory) are that order already.
-    if not all(a[0] < b[0] for a, b in pairwise(odometry)):
-        odometry = list(dict(sorted(odometry, key=itemgetter(0))).items())
-    references = sorted(reference_samples, key=itemgetter(0))
-    origin = references[0][0]
+    nan_state = (math.nan,) * 10
+    states = np.array([nan_state if state is None else (*state.eta, *state.nu)
+                       for _, state in odometry], dtype=float).reshape(-1, 10)
+    return trial_from_arrays(
+        np.array([stamp for stamp, _ in odometry], dtype=np.int64), states,
+        np.array([stamp for stamp, _ in reference_samples], dtype=np.int64),
+        stack_samples([sample for _, sample in reference_samples]), feedforward,
+        source=source, odometry_topic=odometry_topic, max_reference_age=max_reference_age,
+        max_gap=max_gap, duration=duration)
 
-    def since_origin(stamp: int) -> float:
-        return (stamp - origin) * 1e-9
 
-    ref_stamps = [stamp for stamp, _ in references]
-    last = len(references) - 1
-    rows: list[tuple[float, ...]] = []
-    unpaired: list[float] = []
-    for stamp, state in odometry:
-        index = bisect_right(ref_stamps, stamp + 1) - 1
-        if index < 0:
-            continue
-        ref_stamp, sample = references[index]
-        # The age from the integer stamps, exact at any epoch.
-        reference = reference_for((stamp - ref_stamp) * 1e-9, 0.0, sample, max_reference_age)
-        if index == last and stamp > ref_stamp + 1:
-            # Past the last reference: the tail of a route whose last reference fell a
-            # fraction of a step short of its end, or the recording after the route.
-            if reference is None or duration is None or reference.t > duration:
-                continue
-        if state is None:
-            raise BagError(f'{source}: {odometry_topic} holds NaN or inf in the message stamped '
-                           f'{_ros_time(stamp)} ({since_origin(stamp):.2f} s after the first '
-                           f'{topics.REFERENCE.name}), inside the trial; the trial cannot be '
-                           'learned from: fix the odometry the driver publishes and fly the '
-                           'trial again')
-        if reference is None:
-            unpaired.append(since_origin(stamp))
-            continue
-        error = serret_frenet_error(state.eta[:3], reference)
-        theta_e, psi_e = attitude_errors(state.eta, state.nu, reference)
-        rows.append((reference.t, *state.eta[:3], *reference.position, *error, theta_e,
-                     psi_e, since_origin(stamp)))
-    if len(rows) < 2:
+def trial_from_arrays(odometry_stamps: np.ndarray, states: np.ndarray,
+                      reference_stamps: np.ndarray, references: ReferenceSample,
+                      feedforward: Sequence[tuple[int, tuple[float, ...]]], *, source: str,
+                      odometry_topic: str = topics.ODOMETRY.name,
+                      max_reference_age: float = 0.2, max_gap: float = 0.5,
+                      duration: float | None = None) -> Trial:
+    """
+    Pair a trial's messages given as arrays and return the trial (:func:`read_trial`'s rules).
+
+    Every odometry message is paired with the newest reference stamped at most 1 ns after
+    it, advanced to the odometry's stamp (:func:`~larc_guidance.trajectory.reference_for`),
+    all rows at once on lanes (:mod:`larc_common.lanes`): each row's numbers are those the
+    float functions give it.
+
+    Parameters
+    ----------
+    odometry_stamps, states
+        Header stamps [ns] of the ``auv/odometry`` messages in recording order, shape (N,),
+        and their ``eta + nu`` (NED/FSD, SI), shape (N, 10); a row of NaN for a message
+        holding NaN or inf.
+    reference_stamps, references
+        Header stamps [ns] of the ``auv/reference`` messages, shape (M,), and their samples
+        as lanes (:func:`~larc_guidance.trajectory.stack_samples`).
+    feedforward, source, odometry_topic, max_reference_age, max_gap, duration
+        As for :func:`trial_from_messages`.
+
+    Raises
+    ------
+    BagError
+        As :func:`read_trial`, for the messages rather than the bag.
+
+    """
+    if len(odometry_stamps) < 2 or not len(reference_stamps):
+        raise BagError(f'{source} holds {len(odometry_stamps)} odometry and '
+                       f'{len(reference_stamps)} reference messages; a trial needs both '
+                       'throughout')
+    # Out of order or twice: one message per stamp, the last recorded, in stamp order.
+    # Strictly increasing stamps (a bag without faults, a trial kept in memory) are that
+    # order already.
+    if not np.all(odometry_stamps[1:] > odometry_stamps[:-1]):
+        order = np.argsort(odometry_stamps, kind='stable')
+        ordered = odometry_stamps[order]
+        last = np.append(ordered[1:] != ordered[:-1], True)
+        odometry_stamps, states = ordered[last], states[order][last]
+    if not np.all(reference_stamps[1:] >= reference_stamps[:-1]):
+        order = np.argsort(reference_stamps, kind='stable')
+        reference_stamps = reference_stamps[order]
+        references = take_samples(references, order)
+    origin = int(reference_stamps[0])
+    # bisect_right(ref_stamps, stamp + 1) - 1: the newest reference at most 1 ns later.
+    index = np.searchsorted(reference_stamps, odometry_stamps + 1, side='right') - 1
+    after_first = index >= 0
+    index = np.maximum(index, 0)
+    ref_stamp = reference_stamps[index]
+    # The age from the integer stamps, exact at any epoch.
+    age = (odometry_stamps - ref_stamp) * 1e-9
+    fresh = np.abs(age) <= max_reference_age  # reference_for() gives None otherwise
+    reference: Any = extrapolate(take_samples(references, index), age, LANES)
+    # Past the last reference: the tail of a route whose last reference fell a fraction of
+    # a step short of its end, or the recording after the route.
+    tail = (index == len(reference_stamps) - 1) & (odometry_stamps > ref_stamp + 1)
+    if duration is None:
+        beyond = tail
+    else:
+        beyond = tail & (np.logical_not(fresh) | (reference.t > duration))
+    kept = after_first & np.logical_not(beyond)
+    broken = kept & np.logical_not(np.all(np.isfinite(states), axis=1))
+    if np.any(broken):
+        stamp = int(odometry_stamps[int(np.argmax(broken))])
+        raise BagError(f'{source}: {odometry_topic} holds NaN or inf in the message stamped '
+                       f'{_ros_time(stamp)} ({(stamp - origin) * 1e-9:.2f} s after the first '
+                       f'{topics.REFERENCE.name}), inside the trial; the trial cannot be '
+                       'learned from: fix the odometry the driver publishes and fly the '
+                       'trial again')
+    paired = kept & fresh
+    if np.count_nonzero(paired) < 2:
         raise BagError(f'{source}: no odometry message has a reference within '
                        f'{max_reference_age} s; were both recorded in the same run?')
-    table = np.array(rows)
-    gaps = np.diff(table[:, 12])
+    rows = np.flatnonzero(paired)
+    reference = take_samples(full_samples(reference, len(index)), rows)
+    state = states[rows]
+    eta: Any = tuple(state[:, k] for k in range(5))
+    nu: Any = tuple(state[:, k] for k in range(5, 10))
+    error = serret_frenet_error(eta[:3], reference, LANES)
+    theta_e, psi_e = attitude_errors(eta, nu, reference, xp=LANES)
+    since_origin = (odometry_stamps[rows] - origin) * 1e-9
+    gaps = np.diff(since_origin)
     if np.max(gaps) > max_gap:
         at = int(np.argmax(gaps))
-        begin, end = table[at, 12], table[at + 1, 12]
-        missing = sum(1 for stamp in unpaired if begin < stamp < end)
+        begin, end = since_origin[at], since_origin[at + 1]
+        unpaired = (odometry_stamps[kept & np.logical_not(fresh)] - origin) * 1e-9
+        missing = int(np.count_nonzero((begin < unpaired) & (unpaired < end)))
         cause = (f'{missing} odometry messages there have no {topics.REFERENCE.name} within '
                  f'{max_reference_age} s' if missing else 'no odometry was recorded there')
         raise BagError(f'{source} has a {gaps[at]:.2f} s gap in the paired odometry at trial '
-                       f'time {table[at, 0]:.2f} s (limit {max_gap} s; {cause}), up to '
-                       f'{table[at + 1, 0]:.2f} s; the trial cannot be learned from')
-    if np.any(np.diff(table[:, 0]) <= 0.0):
+                       f'time {reference.t[at]:.2f} s (limit {max_gap} s; {cause}), up to '
+                       f'{reference.t[at + 1]:.2f} s; the trial cannot be learned from')
+    t = np.asarray(reference.t, dtype=float)
+    if np.any(np.diff(t) <= 0.0):
         raise BagError(f'{source}: the trial time of the reference does not increase; the bag '
                        'mixes several trials')
-    ff = np.zeros((table.shape[0], 3))
+    ff = np.zeros((rows.size, 3))
     if feedforward:
         once = dict(sorted(feedforward, key=lambda item: item[0]))
-        ff_t = np.array([since_origin(stamp) for stamp in once])
+        ff_t = np.array([(stamp - origin) * 1e-9 for stamp in once])
         ff_v = np.array(list(once.values()))
         for k in range(3):
-            ff[:, k] = np.interp(table[:, 12], ff_t, ff_v[:, k])
-    return Trial(t=table[:, 0], position=table[:, 1:4], reference_position=table[:, 4:7],
-                 path_error=table[:, 7:10], attitude_error=table[:, 10:12], feedforward=ff,
+            ff[:, k] = np.interp(since_origin, ff_t, ff_v[:, k])
+    return Trial(t=t, position=state[:, 0:3].copy(),
+                 reference_position=np.column_stack(reference.position),
+                 path_error=np.column_stack(error),
+                 attitude_error=np.column_stack((theta_e, psi_e)), feedforward=ff,
                  has_feedforward=bool(feedforward), source=source)

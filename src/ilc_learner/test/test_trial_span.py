@@ -1,5 +1,6 @@
 """The trial is the span of auv/reference: what a ROS graph's bag holds around it is left out."""
 
+import bisect
 from pathlib import Path
 import subprocess
 import sys
@@ -7,8 +8,9 @@ import sys
 from ilc_learner.cli import main
 from ilc_learner.trial import read_trial, Trial, trial_from_messages, TrialTopics
 from larc_common.state import VehicleState
+from larc_guidance.ffc_los import attitude_errors, serret_frenet_error
 from larc_guidance.profile import FeedforwardProfile, load_profile
-from larc_guidance.trajectory import NetCageSpiral
+from larc_guidance.trajectory import NetCageSpiral, reference_for, ReferenceSample
 import numpy as np
 import pytest
 
@@ -160,3 +162,67 @@ def test_odometry_out_of_order_or_twice_pairs_as_in_order_with_the_last_recorded
     assert kept.position[50, 1] == pytest.approx(expected.position[50, 1] + 0.2, abs=1e-12)
     assert np.array_equal(np.delete(kept.position, 50, axis=0),
                           np.delete(expected.position, 50, axis=0))
+
+
+def rows_one_by_one(odometry: list[tuple[int, VehicleState]],
+                    references: list[tuple[int, ReferenceSample]], duration: float
+                    ) -> np.ndarray:
+    """
+    Return the trial's rows by read_trial's rules, message by message, on floats.
+
+    The oracle of the array core: the newest reference stamped at most 1 ns after each
+    odometry message (the last recorded of a stamp), advanced to it by ``reference_for``,
+    none past the route's end; the errors of the float functions.
+    """
+    by_stamp = dict(sorted(odometry, key=lambda item: item[0]))
+    ordered = sorted(references, key=lambda item: item[0])
+    ref_stamps = [stamp for stamp, _ in ordered]
+    rows = []
+    for stamp, state in by_stamp.items():
+        index = bisect.bisect_right(ref_stamps, stamp + 1) - 1
+        if index < 0:
+            continue
+        ref_stamp, sample = ordered[index]
+        reference = reference_for((stamp - ref_stamp) * 1e-9, 0.0, sample, 0.2)
+        if index == len(ordered) - 1 and stamp > ref_stamp + 1 and (
+                reference is None or reference.t > duration):
+            continue
+        if reference is None:
+            continue
+        rows.append((reference.t, *state.eta[:3], *reference.position,
+                     *serret_frenet_error(state.eta[:3], reference),
+                     *attitude_errors(state.eta, state.nu, reference)))
+    return np.array(rows)
+
+
+def test_the_rows_of_irregular_messages_are_the_float_functions_rows_bit_for_bit() -> None:
+    rng = np.random.default_rng(4)
+    steps = [k * 10_000_000 for k in range(0, 3001)]
+    references = [(stamp, SHORT.sample(min(stamp * 1e-9, SHORT.duration)))
+                  for stamp in steps if not 700 <= stamp // 10_000_000 < 760]  # 0.6 s lost
+
+    def state(stamp: int, speed: float) -> VehicleState:
+        p = SHORT.sample(min(stamp * 1e-9, SHORT.duration)).position
+        noise = rng.normal(scale=0.05, size=5)
+        return VehicleState(t=stamp * 1e-9, eta=(p[0] + noise[0], p[1] + noise[1],
+                                                 p[2] + noise[2], noise[3], noise[4]),
+                            nu=(speed, 0.01, -0.02, 0.003, 0.004))
+
+    # Odometry late (3 ms) and on time, slow at the start (the pitch and heading errors
+    # stand in below 0.2 m/s), repeated, out of order, before the first reference and
+    # after the last, and 1 ns before a reference (a stamp rounded the other way: it pairs
+    # with that reference).
+    odometry = [(stamp + (3_000_000 if k % 7 == 3 else 0), state(stamp, min(1.2, 0.01 * k)))
+                for k, stamp in enumerate(steps)]
+    odometry += [(steps[40], state(steps[40], 0.5)), (-5_000_000, state(0, 0.0)),
+                 (30_300_000_000, state(steps[-1], 1.0)), (steps[100] + 4_999_999,
+                                                           state(steps[100], 1.0)),
+                 (steps[101] - 1, state(steps[101], 1.0))]
+    odometry[10], odometry[11] = odometry[11], odometry[10]
+    trial = trial_from_messages(odometry, references, [], source='irregular',
+                                duration=SHORT.duration)
+    got = np.column_stack((trial.t, trial.position, trial.reference_position,
+                           trial.path_error, trial.attitude_error))
+    expected = rows_one_by_one(odometry, references, SHORT.duration)
+    assert got.shape == expected.shape and got.shape[0] > 2900
+    assert got.tobytes() == expected.tobytes()

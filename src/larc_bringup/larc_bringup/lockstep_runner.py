@@ -17,10 +17,8 @@ one route (:class:`RouteReferences`).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-import gc
 import math
 from pathlib import Path
 import time
@@ -29,7 +27,7 @@ from typing import Any
 from auv_sim_node.command_hold import ZERO_COMMAND
 from auv_sim_node.config import build_faults, build_noise, build_plant
 from auv_sim_node.faults import FaultCounts
-from ilc_learner.trial import Trial, trial_from_messages
+from ilc_learner.trial import Trial, trial_from_arrays
 from larc_bringup.lockstep_recording import LockstepRecorder
 from larc_bringup.trial_inputs import (
     describe_profile,
@@ -45,7 +43,14 @@ from larc_common.state import Eta, Nu, VehicleState
 from larc_dynamics_ctrl.config import controller_from_config
 from larc_guidance.ffc_los import FfcLosGuidance, GuidanceOutput
 from larc_guidance.messages import reference_fields, sample_from_reference_fields
-from larc_guidance.trajectory import ReferenceSample, Trajectory, unstack_samples
+from larc_guidance.trajectory import (
+    concatenate_samples,
+    full_samples,
+    ReferenceSample,
+    take_samples,
+    Trajectory,
+    unstack_samples,
+)
 import numpy as np
 
 
@@ -215,12 +220,12 @@ class TrialCollector:
     ``auv/guidance/feedforward``, taken through the round trips of their messages as the
     reader decodes them (header stamps in integer ns, the attitude as a quaternion, the
     reference's fields, :func:`as_received`); :meth:`trial` pairs them with the reader's own
-    code (:func:`ilc_learner.trial.trial_from_messages`), so both trials are equal bit for
-    bit, odometry faults included.
+    code (:func:`ilc_learner.trial.trial_from_arrays`, which the reader calls on what it
+    decodes), so both trials are equal bit for bit, odometry faults included.
 
     The references are the route's: it keeps their stamps and takes the samples from the
-    route's table (:meth:`RouteReferences.recorded`) when it builds the trial, computed once
-    for every flight on the route.
+    route's table (:meth:`RouteReferences.recorded_lanes`) when it builds the trial,
+    computed once for every flight on the route.
     """
 
     def __init__(self, references: RouteReferences) -> None:
@@ -262,33 +267,13 @@ class TrialCollector:
             ``source``.
 
         """
-        recorded = self._route.recorded
-        with cyclic_gc_paused():
-            return trial_from_messages(
-                [(stamp, VehicleState(t, eta, nu)) for stamp, t, eta, nu in self._odometry],
-                [(stamp, recorded(stamp)) for stamp in self._reference_stamps],
-                self._feedforward, source=source, duration=duration)
-
-
-@contextmanager
-def cyclic_gc_paused() -> Iterator[None]:
-    """
-    Pause Python's cyclic garbage collector inside the block, and restore its state after.
-
-    Building a trial allocates a few objects per message (the states, the pairs, the rows:
-    about 300 000 for a 600 s trial) that all survive until the end, none of them in a
-    reference cycle. Each such allocation burst set off two or three full collections, each
-    traversing every object of the process (the route's table among them, 0.13-0.2 s each):
-    0.3-0.4 s of a 0.9 s build that could free nothing. Reference counting still frees
-    everything the block drops; what the collector would have found waits for its next run.
-    """
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
+        odometry = self._odometry
+        stamps = np.array([entry[0] for entry in odometry], dtype=np.int64)
+        states = np.array([(*entry[2], *entry[3]) for entry in odometry], dtype=float)
+        references = self._route.recorded_lanes(self._reference_stamps)
+        return trial_from_arrays(
+            stamps, states, np.array(self._reference_stamps, dtype=np.int64), references,
+            self._feedforward, source=source, duration=duration)
 
 
 def as_received(measured: VehicleState, trajectory: Trajectory
@@ -324,69 +309,73 @@ class RouteReferences:
     through the same message round trips, so the values are functions of the route and the
     stamp alone; a campaign flies ARC, LARC k = 1..K, RC and PID on one route and computes
     them once (:func:`route_references`). A flight first hands the table its stamps
-    (:meth:`prepare`), whose round trips are computed all at once on arrays of samples
-    (:mod:`larc_common.lanes`, the same code as for one sample, the same bits: 0.2 s rather
-    than 1.4 s for a 600 s route); a stamp not prepared is computed alone the first time it
-    is asked for (:func:`reference_at`). Either way a table serves bit for bit what the
-    uncached round trips give.
+    (:meth:`prepare`), whose samples and round trips are computed all at once on arrays of
+    them (:mod:`larc_common.lanes`: the same code as for one sample, the same bits); a stamp
+    asked for without that is prepared alone. Either way a table serves bit for bit what the
+    uncached round trips (:func:`reference_at`, :func:`received_reference`) give.
 
-    Memory: about 0.9 kB a sample kept, 53 MB for the received references of a 600 s route
-    at dt = 0.01 s and as much again for the decoded ones (kept by a trial with ``collect``,
-    whose collector no longer holds copies of its own: its peak rises from 182 to 222 MB).
+    Memory: the received references guidance reads are kept as samples, about 0.9 kB each,
+    53 MB for a 600 s route at dt = 0.01 s; the recorded ones, which only a trial's build
+    reads (:meth:`recorded_lanes`), as arrays, 6 MB.
     """
 
     def __init__(self, trajectory: Trajectory) -> None:
         self.key = route_key(trajectory)
         self._trajectory = trajectory
         self._received: dict[int, ReferenceSample] = {}
-        self._recorded: dict[int, ReferenceSample] = {}
-        # The received references of each prepare() as arrays, until recorded() needs them.
-        self._pending: list[tuple[list[int], ReferenceSample]] = []
+        self._row: dict[int, int] = {}  # stamp -> its row in the blocks' lanes
+        self._blocks: list[ReferenceSample] = []  # received, one per prepare(), as lanes
+        self._recorded: ReferenceSample | None = None  # every block's recorded, as lanes
 
     def __len__(self) -> int:
-        """Return the stamps whose received reference is kept."""
-        return len(self._received)
+        """Return the stamps whose references are kept."""
+        return len(self._row)
 
     def prepare(self, stamps: Sequence[int]) -> None:
-        """Compute the received references of ``stamps`` [ns] not yet kept, all at once."""
-        received = self._received
-        missing = sorted({ns for ns in stamps if ns not in received})
+        """Compute the references of ``stamps`` [ns] not yet kept, all at once."""
+        row = self._row
+        missing = sorted({ns for ns in stamps if ns not in row})
         if not missing:
             return
         trajectory = self._trajectory
         # min(ns * 1e-9, duration), reference_at's trial time, for every stamp at once.
         times = np.minimum(np.array(missing, dtype=np.int64) * 1e-9, trajectory.duration)
-        lanes = received_reference(trajectory.sample(times, LANES), LANES)
-        received.update(zip(missing, unstack_samples(lanes, len(missing)), strict=True))
-        self._pending.append((missing, lanes))
+        lanes = full_samples(received_reference(trajectory.sample(times, LANES), LANES),
+                             len(missing))
+        first = len(row)
+        row.update((ns, first + k) for k, ns in enumerate(missing))
+        self._received.update(zip(missing, unstack_samples(lanes, len(missing)), strict=True))
+        self._blocks.append(lanes)
+        self._recorded = None
 
     def received(self, ns: int) -> ReferenceSample:
         """Return the reference guidance reads at ROS time ``ns`` (:func:`reference_at`)."""
         sample = self._received.get(ns)
         if sample is None:
-            sample = self._received[ns] = reference_at(self._trajectory, ns)
+            self.prepare((ns,))
+            sample = self._received[ns]
         return sample
 
-    def recorded(self, ns: int) -> ReferenceSample:
+    def recorded_lanes(self, stamps: Sequence[int]) -> ReferenceSample:
         """
-        Return the reference of ``ns`` as the learner decodes it from the run's bag.
+        Return the references of ``stamps`` [ns] as the learner decodes them, as lanes.
 
         The recorder writes the received reference's fields (:meth:`received`) and the
         reader reads them back: a second round trip, not the first one's value (the
-        quaternion's normalisation moves the last bits of about half the samples). The
-        first call takes every received reference kept through it at once.
+        quaternion's normalisation moves the last bits of about half the samples).
         """
-        sample = self._recorded.get(ns)
-        if sample is None:
-            recorded = self._recorded
-            for stamps, lanes in self._pending:
-                samples = unstack_samples(received_reference(lanes, LANES), len(stamps))
-                recorded.update(zip(stamps, samples, strict=True))
-            self._pending.clear()
-            sample = recorded.get(ns)
-            if sample is None:
-                sample = recorded[ns] = received_reference(self.received(ns))
-        return sample
+        self.prepare(stamps)
+        if self._recorded is None:
+            blocks = self._blocks
+            received = blocks[0] if len(blocks) == 1 else concatenate_samples(blocks)
+            self._blocks = [received]
+            self._recorded = full_samples(received_reference(received, LANES), len(self._row))
+        row = self._row
+        return take_samples(self._recorded, np.array([row[ns] for ns in stamps], dtype=np.intp))
+
+    def recorded(self, ns: int) -> ReferenceSample:
+        """Return the reference of ``ns`` as the learner decodes it (:meth:`recorded_lanes`)."""
+        return unstack_samples(self.recorded_lanes((ns,)), 1)[0]
 
     def as_received(self, measured: VehicleState
                     ) -> tuple[VehicleState, ReferenceSample, float]:

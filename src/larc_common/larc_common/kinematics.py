@@ -34,15 +34,17 @@ def eta_rate(cos_theta: float, sin_theta: float, cos_psi: float, sin_psi: float,
             r / cos_theta)
 
 
-def frame_from_ned_rows(theta: float, psi: float) -> tuple[Vector3, Vector3, Vector3]:
+def frame_from_ned_rows(theta: float, psi: float, xp: Any = SCALAR
+                        ) -> tuple[Vector3, Vector3, Vector3]:
     """
     Return the rows of ``R(theta, psi)^T`` (``R_I^F`` of eq. (5)), which maps NED into the frame.
 
     Row 0 is the frame's x axis in NED (the path tangent), row 1 its y axis (horizontal, to
-    starboard), row 2 its z axis (down for a level frame).
+    starboard), row 2 its z axis (down for a level frame). ``xp``: floats or arrays of lanes
+    (:mod:`larc_common.lanes`).
     """
-    ct, st = cos(theta), sin(theta)
-    cp, sp = cos(psi), sin(psi)
+    ct, st = xp.cos(theta), xp.sin(theta)
+    cp, sp = xp.cos(psi), xp.sin(psi)
     return ((cp * ct, sp * ct, -st), (-sp, cp, 0.0), (cp * st, sp * st, ct))
 
 

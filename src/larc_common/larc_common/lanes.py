@@ -42,14 +42,19 @@ def _first(mask: Any, *values: float) -> tuple[float, ...]:
     return values
 
 
+def _each(function: Callable[..., float], *values: float) -> float:
+    return function(*values)
+
+
 SCALAR = SimpleNamespace(
     sin=math.sin, cos=math.cos, sqrt=math.sqrt, atan=math.atan, atan2=math.atan2,
     hypot=math.hypot, log=math.log, where=_select, clip=_clip, all=bool, any=bool,
-    first=_first, round=round, float=float)
+    first=_first, each=_each, round=round, float=float)
 """
 Plain floats: ``math``; ``where(c, a, b)`` is ``a if c else b``; ``all`` and ``any`` are
 ``bool`` (one lane); ``first(mask, *values)`` returns the values (of the one lane);
-``round`` rounds half to even to an int, ``float`` converts an int.
+``round`` rounds half to even to an int, ``float`` converts an int; ``each(f, *values)``
+is ``f(*values)``.
 """
 
 
@@ -58,12 +63,16 @@ def _lanewise(function: Callable[..., float]) -> Callable[..., np.ndarray]:
     def apply(*arrays: Any) -> np.ndarray:
         columns = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays))
         shape = columns[0].shape
-        values = [function(*args) for args in zip(*(c.ravel().tolist() for c in columns),
-                                                   strict=True)]
+        lists = [c.ravel().tolist() for c in columns]
+        values = [function(*args) for args in zip(*lists, strict=True)]
         return np.array(values, dtype=float).reshape(shape)
     apply.__name__ = function.__name__
     apply.__doc__ = f'``math.{function.__name__}`` lane by lane (NumPy differs in last bits).'
     return apply
+
+
+def _each_lane(function: Callable[..., float], *values: Any) -> np.ndarray:
+    return _lanewise(function)(*values)
 
 
 def _all_lanes(condition: Any) -> bool:
@@ -93,10 +102,12 @@ LANES = SimpleNamespace(
     sin=np.sin, cos=np.cos, sqrt=np.sqrt, atan=_lanewise(math.atan),
     atan2=_lanewise(math.atan2), hypot=_lanewise(math.hypot), log=_lanewise(math.log),
     where=np.where, clip=np.clip,
-    all=_all_lanes, any=_any_lane, first=_first_lane, round=_round_lanes, float=_float_lanes)
+    all=_all_lanes, any=_any_lane, first=_first_lane, each=_each_lane, round=_round_lanes,
+    float=_float_lanes)
 """
 NumPy arrays of lanes, each lane bit for bit what :data:`SCALAR` gives on it;
 ``first(mask, *values)`` returns the values of the first lane where ``mask`` holds, as
 floats (for an error message); ``round`` rounds half to even to int64 (exact below
-2^53), ``float`` converts int64 to float64.
+2^53), ``float`` converts int64 to float64; ``each(f, *values)`` applies the float function
+``f`` lane by lane (for a rare branch not worth writing on arrays).
 """

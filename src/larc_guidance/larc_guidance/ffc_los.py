@@ -14,9 +14,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import Any
 
 from larc_common.frames import Vector3, wrap_to_pi
 from larc_common.kinematics import angular_velocity_in_frame, eta_rate, frame_from_ned_rows
+from larc_common.lanes import SCALAR
 from larc_common.records import slot_init
 from larc_common.state import VehicleState
 from larc_guidance.profile import FeedforwardProfile
@@ -113,10 +115,15 @@ class GuidanceOutput:
     psi_los: float
 
 
-def serret_frenet_error(position: Vector3, reference: ReferenceSample) -> Vector3:
-    """Return ``R_I^F(theta_d, psi_d) (p - p_d)`` [m]: along-track, cross-track, normal."""
-    return _rotate_offset(frame_from_ned_rows(reference.theta_d, reference.psi_d), position,
-                          reference.position)
+def serret_frenet_error(position: Vector3, reference: ReferenceSample,
+                        xp: Any = SCALAR) -> Vector3:
+    """
+    Return ``R_I^F(theta_d, psi_d) (p - p_d)`` [m]: along-track, cross-track, normal.
+
+    ``xp``: floats or arrays of lanes (:mod:`larc_common.lanes`).
+    """
+    return _rotate_offset(frame_from_ned_rows(reference.theta_d, reference.psi_d, xp),
+                          position, reference.position)
 
 
 def _rotate_offset(rows: tuple[Vector3, Vector3, Vector3], position: Vector3,
@@ -132,33 +139,41 @@ def _rotate(rows: tuple[Vector3, Vector3, Vector3], x: float, y: float, z: float
 
 
 def path_frame_velocity(eta: tuple[float, ...], nu: tuple[float, ...],
-                        rows: tuple[Vector3, Vector3, Vector3]) -> Vector3:
+                        rows: tuple[Vector3, Vector3, Vector3], xp: Any = SCALAR) -> Vector3:
     """Return the vehicle's velocity ``R_I^F p'`` in the path frame [m/s] (eq. (1))."""
     _, _, _, theta, psi = eta
-    ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    ct, st, cp, sp = xp.cos(theta), xp.sin(theta), xp.cos(psi), xp.sin(psi)
     x_dot, y_dot, z_dot, _, _ = eta_rate(ct, st, cp, sp, nu[0], nu[1], nu[2], nu[3], nu[4])
     return _rotate(rows, x_dot, y_dot, z_dot)
 
 
 def _direction_errors(d: Vector3, eta: tuple[float, ...], reference: ReferenceSample,
-                      min_course_speed: float) -> tuple[float, float]:
-    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= min_course_speed * min_course_speed:
-        return math.atan2(-d[2], math.hypot(d[0], d[1])), math.atan2(d[1], d[0])
-    return wrap_to_pi(eta[3] - reference.theta_d), wrap_to_pi(eta[4] - reference.psi_d)
+                      min_course_speed: float, xp: Any = SCALAR) -> tuple[float, float]:
+    moving = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= min_course_speed * min_course_speed
+    if xp.all(moving):
+        return xp.atan2(-d[2], xp.hypot(d[0], d[1])), xp.atan2(d[1], d[0])
+    # Slow (lanes of it): the pitch and heading errors stand in, wrapped lane by lane.
+    slow = (xp.each(wrap_to_pi, eta[3] - reference.theta_d),
+            xp.each(wrap_to_pi, eta[4] - reference.psi_d))
+    if not xp.any(moving):
+        return slow
+    course = xp.atan2(-d[2], xp.hypot(d[0], d[1])), xp.atan2(d[1], d[0])
+    return xp.where(moving, course[0], slow[0]), xp.where(moving, course[1], slow[1])
 
 
 def attitude_errors(eta: tuple[float, ...], nu: tuple[float, ...], reference: ReferenceSample,
-                    min_course_speed: float = 0.2) -> tuple[float, float]:
+                    min_course_speed: float = 0.2, xp: Any = SCALAR) -> tuple[float, float]:
     """
     Return ``(theta_e, psi_e)`` [rad]: the velocity direction against the path angles.
 
     ``psi_e`` is the course minus ``psi_d`` and ``theta_e`` the flight-path angle minus
     ``theta_d`` (eq. (6), ``doc/ffc_los.md``), wrapped to (-pi, pi]; below
-    ``min_course_speed`` [m/s] the pitch and heading errors stand in.
+    ``min_course_speed`` [m/s] the pitch and heading errors stand in. ``xp``: floats or
+    arrays of lanes (:mod:`larc_common.lanes`).
     """
-    rows = frame_from_ned_rows(reference.theta_d, reference.psi_d)
-    return _direction_errors(path_frame_velocity(eta, nu, rows), eta, reference,
-                             min_course_speed)
+    rows = frame_from_ned_rows(reference.theta_d, reference.psi_d, xp)
+    return _direction_errors(path_frame_velocity(eta, nu, rows, xp), eta, reference,
+                             min_course_speed, xp)
 
 
 class _CommandFilter:

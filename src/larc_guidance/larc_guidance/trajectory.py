@@ -391,6 +391,37 @@ def stack_samples(samples: Sequence[ReferenceSample]) -> ReferenceSample:
     return ReferenceSample(**columns)
 
 
+def full_samples(lanes: ReferenceSample, count: int) -> ReferenceSample:
+    """Return a sample of ``count`` lanes whose every field is an array (constants spread)."""
+    values: dict[str, Any] = {}
+    for name in _SAMPLE_FIELDS:
+        value = getattr(lanes, name)
+        values[name] = (tuple(np.broadcast_to(np.asarray(c, dtype=float), (count,)).copy()
+                              for c in value) if name in _VECTOR_FIELDS
+                        else np.broadcast_to(np.asarray(value, dtype=float), (count,)).copy())
+    return ReferenceSample(**values)
+
+
+def take_samples(lanes: ReferenceSample, index: np.ndarray) -> ReferenceSample:
+    """Return the lanes ``index`` of a sample of full lanes (:func:`full_samples`)."""
+    values: dict[str, Any] = {}
+    for name in _SAMPLE_FIELDS:
+        value = getattr(lanes, name)
+        values[name] = (tuple(c[index] for c in value) if name in _VECTOR_FIELDS
+                        else value[index])
+    return ReferenceSample(**values)
+
+
+def concatenate_samples(blocks: Sequence[ReferenceSample]) -> ReferenceSample:
+    """Return one sample of lanes holding the full lanes of ``blocks`` in order."""
+    values: dict[str, Any] = {}
+    for name in _SAMPLE_FIELDS:
+        parts = [getattr(block, name) for block in blocks]
+        values[name] = (tuple(np.concatenate(c) for c in zip(*parts, strict=True))
+                        if name in _VECTOR_FIELDS else np.concatenate(parts))
+    return ReferenceSample(**values)
+
+
 def unstack_samples(lanes: ReferenceSample, count: int) -> list[ReferenceSample]:
     """Return the ``count`` samples of a sample of lanes (a scalar field is every lane's)."""
     columns = []
@@ -404,19 +435,21 @@ def unstack_samples(lanes: ReferenceSample, count: int) -> list[ReferenceSample]
     return list(map(ReferenceSample, *columns))
 
 
-def extrapolate(sample: ReferenceSample, dt: float) -> ReferenceSample:
+def extrapolate(sample: ReferenceSample, dt: float, xp: Any = SCALAR) -> ReferenceSample:
     """
     Return ``sample`` advanced by ``dt`` [s] with a second-order Taylor step.
 
     For a node that pairs an odometry stamp with the newest reference, which may be a
     control step older: the position error is ``|jerk| dt^3 / 6``, 3e-8 m for the seed's
-    helix at dt = 0.01 s.
+    helix at dt = 0.01 s. ``xp``: floats, or a sample and steps of lanes
+    (:mod:`larc_common.lanes`); a lane with ``dt == 0`` keeps its sample.
     """
-    if dt == 0.0:
+    kept = dt == 0.0
+    if xp.all(kept):
         return sample
     half = 0.5 * dt * dt
     p, v, a = sample.position, sample.velocity, sample.acceleration
-    return ReferenceSample(
+    advanced = ReferenceSample(
         t=sample.t + dt,
         position=(p[0] + v[0] * dt + a[0] * half, p[1] + v[1] * dt + a[1] * half,
                   p[2] + v[2] * dt + a[2] * half),
@@ -428,6 +461,20 @@ def extrapolate(sample: ReferenceSample, dt: float) -> ReferenceSample:
         theta_d_rate=sample.theta_d_rate + sample.theta_d_accel * dt,
         psi_d_rate=sample.psi_d_rate + sample.psi_d_accel * dt,
         theta_d_accel=sample.theta_d_accel, psi_d_accel=sample.psi_d_accel)
+    if not xp.any(kept):
+        return advanced
+    return select_samples(kept, sample, advanced, xp)
+
+
+def select_samples(condition: Any, if_true: ReferenceSample, if_false: ReferenceSample,
+                   xp: Any) -> ReferenceSample:
+    """Return ``if_true`` in the lanes where ``condition`` holds, else ``if_false``."""
+    values: dict[str, Any] = {}
+    for name in _SAMPLE_FIELDS:
+        a, b = getattr(if_true, name), getattr(if_false, name)
+        values[name] = (tuple(xp.where(condition, x, y) for x, y in zip(a, b, strict=True))
+                        if name in _VECTOR_FIELDS else xp.where(condition, a, b))
+    return ReferenceSample(**values)
 
 
 def reference_for(t: float, stamp: float, sample: ReferenceSample,
