@@ -3,11 +3,11 @@ One source for a float and for a NumPy array of lanes, with the same bits in eve
 
 A core function written against a namespace ``xp`` (the array-API idiom, as in SciPy)
 computes on plain floats with :data:`SCALAR` (``math``, the 10 ms loop's fast path) or on
-many samples at once with :data:`LANES`: every sample of a route, every row of a trial,
-later every trial of a campaign (``src/larc_common/doc/lanes.md``). A branch is written as
-a selection (``xp.where``, which computes both sides) or, where one side is rare, as the
-common case followed by ``if xp.any(rare): value = xp.where(rare, ..., value)``, which costs
-the scalar path one test.
+many samples at once with :data:`LANES`: every sample of a route, every row of a trial
+(``src/larc_common/doc/lanes.md``). A branch is written as a selection (``xp.where``, which
+computes both sides) or, where one side is rare, as the common case followed by
+``if xp.any(rare): value = xp.where(rare, ..., value)``, which costs the scalar path one
+test.
 
 Bit for bit: ``+ - * /`` are IEEE operations in both. NumPy's float64 ``sin``, ``cos`` and
 ``sqrt`` return ``math``'s values on the machines this project runs on (a test checks it:
