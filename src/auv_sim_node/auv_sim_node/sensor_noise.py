@@ -108,7 +108,9 @@ class GaussianStream:
         self._next = 0
 
     def take(self, count: int) -> list[float]:
-        """Return the next ``count`` values of the stream."""
+        """Return the next ``count`` (>= 0) values of the stream."""
+        if count < 0:
+            raise ValueError(f'cannot take {count} values of a stream: count must be >= 0')
         start, end = self._next, self._next + count
         if end > len(self._values):
             self._values = self._values[start:] + self._block(max(count, self.BLOCK))

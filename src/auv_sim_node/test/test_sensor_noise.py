@@ -68,3 +68,8 @@ def test_noisy_odometry_is_what_random_gauss_gave_it_signed_zeros_included() -> 
             expected = gauss_noise(levels, 5, state)
             wanted = expected.eta + expected.nu
             assert [v.hex() for v in got.eta + got.nu] == [v.hex() for v in wanted]
+
+
+def test_a_negative_take_is_refused() -> None:
+    with pytest.raises(ValueError, match='count must be >= 0'):
+        GaussianStream(1).take(-1)

@@ -346,7 +346,8 @@ def trial_from_arrays(odometry_stamps: np.ndarray, states: np.ndarray,
     ref_stamp = reference_stamps[index]
     # The age from the integer stamps, exact at any epoch.
     age = (odometry_stamps - ref_stamp) * 1e-9
-    fresh = np.abs(age) <= max_reference_age  # reference_for() gives None otherwise
+    # reference_for() gives None where abs(age) > max_age (so a NaN limit refuses nothing).
+    fresh = np.logical_not(np.abs(age) > max_reference_age)
     reference: Any = extrapolate(take_samples(references, index), age, LANES)
     # Past the last reference: the tail of a route whose last reference fell a fraction of
     # a step short of its end, or the recording after the route.

@@ -1,6 +1,7 @@
 """The trial is the span of auv/reference: what a ROS graph's bag holds around it is left out."""
 
 import bisect
+import math
 from pathlib import Path
 import subprocess
 import sys
@@ -226,3 +227,14 @@ def test_the_rows_of_irregular_messages_are_the_float_functions_rows_bit_for_bit
     expected = rows_one_by_one(odometry, references, SHORT.duration)
     assert got.shape == expected.shape and got.shape[0] > 2900
     assert got.tobytes() == expected.tobytes()
+
+
+def test_a_limit_that_is_not_a_number_refuses_no_reference() -> None:
+    # reference_for() refuses where abs(age) > max_age: never, for a NaN limit.
+    stamps = [k * 10_000_000 for k in range(101)]
+    references = [(stamp, SHORT.sample(stamp * 1e-9)) for stamp in stamps]
+    odometry = [(stamp + 3_000_000, VehicleState(t=stamp * 1e-9, eta=(0.0,) * 5, nu=(1.0,) * 5))
+                for stamp in stamps]
+    trial = trial_from_messages(odometry, references, [], source='nan limit',
+                                max_reference_age=math.nan, duration=SHORT.duration)
+    assert trial.t.size == 101

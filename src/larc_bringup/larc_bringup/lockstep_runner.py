@@ -134,6 +134,9 @@ def run_trial(settings: TrialSettings,
     dt = sim.dt
     steps = round(trajectory.duration / dt)
     start = time.perf_counter()
+    # Before the recorder opens its bag: nothing is written if the route cannot be sampled.
+    references = route_references(trajectory)
+    references.prepare([stamp_ns(t) for t in plant.step_times(steps)])
     record_s = 0.0
     recorder = None
     if settings.bag is not None:
@@ -146,8 +149,6 @@ def run_trial(settings: TrialSettings,
             estimates_period=inputs.controller.estimates_period,
             diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances,
             custom_data=latency_custom_data(sim))
-    references = route_references(trajectory)
-    references.prepare([stamp_ns(t) for t in plant.step_times(steps)])
     collector = TrialCollector(references) if collect else None
     report_every = max(1, steps // 100)
     try:
@@ -365,6 +366,8 @@ class RouteReferences:
         quaternion's normalisation moves the last bits of about half the samples).
         """
         self.prepare(stamps)
+        if not stamps:  # no lanes: every field an empty array
+            return full_samples(self._trajectory.sample(0.0), 0)
         if self._recorded is None:
             blocks = self._blocks
             received = blocks[0] if len(blocks) == 1 else concatenate_samples(blocks)

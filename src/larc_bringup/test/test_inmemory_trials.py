@@ -373,3 +373,21 @@ def test_flights_on_a_warm_route_table_are_the_flights_on_a_cold_one(
     after = collected(run_trial(other, collect=True))
     forget_route_references()
     assert_same_trial(after, collected(run_trial(other, collect=True)))
+
+
+def test_a_route_that_cannot_be_sampled_leaves_no_bag(
+        configs: dict[str, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    def refuse(self: RouteReferences, stamps: object) -> None:
+        raise TrajectoryError('the route cannot be sampled')
+
+    forget_route_references()
+    monkeypatch.setattr(RouteReferences, 'prepare', refuse)
+    with pytest.raises(TrajectoryError):
+        run_trial(settings(configs, bag=tmp_path / 'bag'))
+    assert not (tmp_path / 'bag').exists() and list(tmp_path.iterdir()) == []
+
+
+def test_no_stamps_give_no_lanes(configs: dict[str, Path]) -> None:
+    table = RouteReferences(load_trial_inputs(settings(configs)).trajectory)
+    empty = table.recorded_lanes([])
+    assert empty.t.shape == (0,) and all(c.shape == (0,) for c in empty.position)
