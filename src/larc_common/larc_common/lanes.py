@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 import math
+import operator
 from types import SimpleNamespace
 from typing import Any
 
@@ -42,19 +43,20 @@ def _first(mask: Any, *values: float) -> tuple[float, ...]:
     return values
 
 
-def _each(function: Callable[..., float], *values: float) -> float:
+def _each(function: Callable[..., float], *values: float, where: Any = True) -> float:
     return function(*values)
 
 
 SCALAR = SimpleNamespace(
     sin=math.sin, cos=math.cos, sqrt=math.sqrt, atan=math.atan, atan2=math.atan2,
     hypot=math.hypot, log=math.log, where=_select, clip=_clip, all=bool, any=bool,
-    first=_first, each=_each, round=round, float=float)
+    first=_first, each=_each, not_=operator.not_, round=round, float=float)
 """
 Plain floats: ``math``; ``where(c, a, b)`` is ``a if c else b``; ``all`` and ``any`` are
-``bool`` (one lane); ``first(mask, *values)`` returns the values (of the one lane);
-``round`` rounds half to even to an int, ``float`` converts an int; ``each(f, *values)``
-is ``f(*values)``.
+``bool`` (one lane), ``not_`` is ``not``; ``first(mask, *values)`` returns the values (of
+the one lane); ``round`` rounds half to even to an int, ``float`` converts an int;
+``each(f, *values)`` is ``f(*values)`` (a ``where`` mask is ignored: the one lane is
+computed).
 """
 
 
@@ -71,8 +73,14 @@ def _lanewise(function: Callable[..., float]) -> Callable[..., np.ndarray]:
     return apply
 
 
-def _each_lane(function: Callable[..., float], *values: Any) -> np.ndarray:
-    return _lanewise(function)(*values)
+def _each_lane(function: Callable[..., float], *values: Any, where: Any = True) -> np.ndarray:
+    if where is True:
+        return _lanewise(function)(*values)
+    columns = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in values), where)
+    chosen = columns[-1]
+    out = np.full(chosen.shape, math.nan)
+    out[chosen] = _lanewise(function)(*(c[chosen] for c in columns[:-1]))
+    return out
 
 
 def _all_lanes(condition: Any) -> bool:
@@ -102,12 +110,13 @@ LANES = SimpleNamespace(
     sin=np.sin, cos=np.cos, sqrt=np.sqrt, atan=_lanewise(math.atan),
     atan2=_lanewise(math.atan2), hypot=_lanewise(math.hypot), log=_lanewise(math.log),
     where=np.where, clip=np.clip,
-    all=_all_lanes, any=_any_lane, first=_first_lane, each=_each_lane, round=_round_lanes,
-    float=_float_lanes)
+    all=_all_lanes, any=_any_lane, first=_first_lane, each=_each_lane, not_=np.logical_not,
+    round=_round_lanes, float=_float_lanes)
 """
 NumPy arrays of lanes, each lane bit for bit what :data:`SCALAR` gives on it;
 ``first(mask, *values)`` returns the values of the first lane where ``mask`` holds, as
 floats (for an error message); ``round`` rounds half to even to int64 (exact below
-2^53), ``float`` converts int64 to float64; ``each(f, *values)`` applies the float function
-``f`` lane by lane (for a rare branch not worth writing on arrays).
+2^53), ``float`` converts int64 to float64; ``each(f, *values, where=mask)`` applies the
+float function ``f`` lane by lane (for a rare branch not worth writing on arrays), only in
+the lanes of ``mask`` if given (NaN in the others).
 """

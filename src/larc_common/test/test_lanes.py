@@ -123,3 +123,23 @@ def test_euler_rates_and_stamps_of_lanes_are_each_lanes() -> None:
     seconds = seconds_from_sec_nanosec(sec, nanosec, LANES)  # type: ignore[arg-type]
     assert seconds.tolist() == [seconds_from_sec_nanosec(*stamp_sec_nanosec(v))
                                 for v in t.tolist()]
+
+
+def test_each_applies_the_float_function_in_the_chosen_lanes_only() -> None:
+    calls: list[float] = []
+
+    def wrapped(x: float) -> float:
+        calls.append(x)
+        return frames.wrap_to_pi(x)
+
+    x = np.array([7.0, -7.0, 0.5, 4.0])
+    chosen = np.array([True, False, False, True])
+    got = LANES.each(wrapped, x, where=chosen)
+    assert calls == [7.0, 4.0]
+    assert got[chosen].tolist() == [frames.wrap_to_pi(7.0), frames.wrap_to_pi(4.0)]
+    assert np.isnan(got[~chosen]).all()
+    assert LANES.each(frames.wrap_to_pi, x).tolist() == [frames.wrap_to_pi(v)
+                                                         for v in x.tolist()]
+    assert SCALAR.each(frames.wrap_to_pi, 7.0, where=False) == frames.wrap_to_pi(7.0)
+    assert SCALAR.not_(True) is False and LANES.not_(chosen).tolist() == [False, True, True,
+                                                                          False]

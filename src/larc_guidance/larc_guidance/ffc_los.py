@@ -152,9 +152,11 @@ def _direction_errors(d: Vector3, eta: tuple[float, ...], reference: ReferenceSa
     moving = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= min_course_speed * min_course_speed
     if xp.all(moving):
         return xp.atan2(-d[2], xp.hypot(d[0], d[1])), xp.atan2(d[1], d[0])
-    # Slow (lanes of it): the pitch and heading errors stand in, wrapped lane by lane.
-    slow = (xp.each(wrap_to_pi, eta[3] - reference.theta_d),
-            xp.each(wrap_to_pi, eta[4] - reference.psi_d))
+    # Slow (lanes of it): the pitch and heading errors stand in, wrapped lane by lane in the
+    # slow lanes only.
+    still = xp.not_(moving)
+    slow = (xp.each(wrap_to_pi, eta[3] - reference.theta_d, where=still),
+            xp.each(wrap_to_pi, eta[4] - reference.psi_d, where=still))
     if not xp.any(moving):
         return slow
     course = xp.atan2(-d[2], xp.hypot(d[0], d[1])), xp.atan2(d[1], d[0])
