@@ -17,6 +17,7 @@ one route (:class:`RouteReferences`).
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 import math
@@ -47,6 +48,7 @@ from larc_guidance.trajectory import (
     concatenate_samples,
     full_samples,
     ReferenceSample,
+    stack_samples,
     take_samples,
     Trajectory,
     unstack_samples,
@@ -324,9 +326,10 @@ class RouteReferences:
         self.key = route_key(trajectory)
         self._trajectory = trajectory
         self._received: dict[int, ReferenceSample] = {}
-        self._row: dict[int, int] = {}  # stamp -> its row in the blocks' lanes
+        self._row: dict[int, int] = {}  # stamp -> its row in the blocks' lanes, end to end
         self._blocks: list[ReferenceSample] = []  # received, one per prepare(), as lanes
-        self._recorded: ReferenceSample | None = None  # every block's recorded, as lanes
+        self._starts: list[int] = []  # the first row of each block
+        self._recorded: list[ReferenceSample | None] = []  # each block's, once asked for
 
     def __len__(self) -> int:
         """Return the stamps whose references are kept."""
@@ -339,15 +342,21 @@ class RouteReferences:
         if not missing:
             return
         trajectory = self._trajectory
-        # min(ns * 1e-9, duration), reference_at's trial time, for every stamp at once.
-        times = np.minimum(np.array(missing, dtype=np.int64) * 1e-9, trajectory.duration)
-        lanes = full_samples(received_reference(trajectory.sample(times, LANES), LANES),
-                             len(missing))
+        if len(missing) < _FEW:
+            samples = [reference_at(trajectory, ns) for ns in missing]
+            lanes = stack_samples(samples)
+        else:
+            # min(ns * 1e-9, duration), reference_at's trial time, for every stamp at once.
+            times = np.minimum(np.array(missing, dtype=np.int64) * 1e-9, trajectory.duration)
+            lanes = full_samples(received_reference(trajectory.sample(times, LANES), LANES),
+                                 len(missing))
+            samples = unstack_samples(lanes, len(missing))
         first = len(row)
         row.update((ns, first + k) for k, ns in enumerate(missing))
-        self._received.update(zip(missing, unstack_samples(lanes, len(missing)), strict=True))
+        self._received.update(zip(missing, samples, strict=True))
         self._blocks.append(lanes)
-        self._recorded = None
+        self._starts.append(first)
+        self._recorded.append(None)
 
     def received(self, ns: int) -> ReferenceSample:
         """Return the reference guidance reads at ROS time ``ns`` (:func:`reference_at`)."""
@@ -368,13 +377,28 @@ class RouteReferences:
         self.prepare(stamps)
         if not stamps:  # no lanes: every field an empty array
             return full_samples(self._trajectory.sample(0.0), 0)
-        if self._recorded is None:
-            blocks = self._blocks
-            received = blocks[0] if len(blocks) == 1 else concatenate_samples(blocks)
-            self._blocks = [received]
-            self._recorded = full_samples(received_reference(received, LANES), len(self._row))
         row = self._row
-        return take_samples(self._recorded, np.array([row[ns] for ns in stamps], dtype=np.intp))
+        rows = np.array([row[ns] for ns in stamps], dtype=np.intp)
+        starts = self._starts
+        first = bisect_right(starts, int(rows.min())) - 1
+        last = bisect_right(starts, int(rows.max())) - 1
+        recorded = [self._recorded_block(b) for b in range(first, last + 1)]
+        lanes = recorded[0] if len(recorded) == 1 else concatenate_samples(recorded)
+        return take_samples(lanes, rows - starts[first])
+
+    def _recorded_block(self, block: int) -> ReferenceSample:
+        """Return the recorded references of one block of :meth:`prepare`, as lanes."""
+        recorded = self._recorded[block]
+        if recorded is None:
+            received = self._blocks[block]
+            count = len(received.t)  # type: ignore[arg-type]
+            if count < _FEW:
+                recorded = stack_samples([received_reference(sample) for sample in
+                                          unstack_samples(received, count)])
+            else:
+                recorded = full_samples(received_reference(received, LANES), count)
+            self._recorded[block] = recorded
+        return recorded
 
     def recorded(self, ns: int) -> ReferenceSample:
         """Return the reference of ``ns`` as the learner decodes it (:meth:`recorded_lanes`)."""
@@ -385,6 +409,10 @@ class RouteReferences:
         """Return :func:`as_received` of ``measured`` on this route, bit for bit."""
         ns = stamp_ns(measured.t)
         return received_odometry(measured), self.received(ns), ns * 1e-9
+
+
+_FEW = 64
+"""Below this many stamps at once, one at a time costs less than NumPy's overhead."""
 
 
 def route_key(trajectory: Trajectory) -> tuple[str, str, float]:

@@ -322,6 +322,10 @@ def test_a_prepared_route_table_serves_the_uncached_round_trips_bit_for_bit(
     # A stamp it was not given is computed alone, as before.
     assert sample_bits(table.recorded(12_345_678_901)) == sample_bits(
         received_reference(reference_at(trajectory, 12_345_678_901)))
+    # Stamps of both blocks at once, out of order and repeated: each its own reference.
+    mixed = [stamps[7], 12_345_678_901, stamps[0], stamps[7]]
+    lanes = unstack_samples(table.recorded_lanes(mixed), len(mixed))
+    assert [sample_bits(s) for s in lanes] == [sample_bits(table.recorded(ns)) for ns in mixed]
     # The lanes of a waypoint route are its samples one by one.
     route = WaypointRoute(np.array([0.0, 10.0, 20.0, 30.0, 40.0]),
                           np.array([[0.0, 0.0, 1.0], [10.0, 2.0, 1.5], [20.0, 8.0, 2.0],
