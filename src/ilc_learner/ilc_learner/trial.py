@@ -23,7 +23,6 @@ from larc_guidance.ffc_los import attitude_errors, serret_frenet_error
 from larc_guidance.messages import sample_from_reference_fields
 from larc_guidance.trajectory import (
     extrapolate,
-    full_samples,
     ReferenceSample,
     stack_samples,
     take_samples,
@@ -312,7 +311,8 @@ def trial_from_arrays(odometry_stamps: np.ndarray, states: np.ndarray,
         holding NaN or inf.
     reference_stamps, references
         Header stamps [ns] of the ``auv/reference`` messages, shape (M,), and their samples
-        as lanes (:func:`~larc_guidance.trajectory.stack_samples`).
+        as lanes whose every field is an array (:func:`~larc_guidance.trajectory.stack_samples`,
+        :func:`~larc_guidance.trajectory.full_samples`).
     feedforward, source, odometry_topic, max_reference_age, max_gap, duration
         As for :func:`trial_from_messages`.
 
@@ -370,7 +370,7 @@ def trial_from_arrays(odometry_stamps: np.ndarray, states: np.ndarray,
         raise BagError(f'{source}: no odometry message has a reference within '
                        f'{max_reference_age} s; were both recorded in the same run?')
     rows = np.flatnonzero(paired)
-    reference = take_samples(full_samples(reference, len(index)), rows)
+    reference = take_samples(reference, rows)
     state = states[rows]
     eta: Any = tuple(state[:, k] for k in range(5))
     nu: Any = tuple(state[:, k] for k in range(5, 10))

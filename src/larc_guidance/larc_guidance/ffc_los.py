@@ -150,8 +150,9 @@ def path_frame_velocity(eta: tuple[float, ...], nu: tuple[float, ...],
 def _direction_errors(d: Vector3, eta: tuple[float, ...], reference: ReferenceSample,
                       min_course_speed: float, xp: Any = SCALAR) -> tuple[float, float]:
     moving = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= min_course_speed * min_course_speed
+    course = xp.atan2(-d[2], xp.hypot(d[0], d[1])), xp.atan2(d[1], d[0])
     if xp.all(moving):
-        return xp.atan2(-d[2], xp.hypot(d[0], d[1])), xp.atan2(d[1], d[0])
+        return course
     # Slow (lanes of it): the pitch and heading errors stand in, wrapped lane by lane in the
     # slow lanes only.
     still = xp.not_(moving)
@@ -159,7 +160,6 @@ def _direction_errors(d: Vector3, eta: tuple[float, ...], reference: ReferenceSa
             xp.each(wrap_to_pi, eta[4] - reference.psi_d, where=still))
     if not xp.any(moving):
         return slow
-    course = xp.atan2(-d[2], xp.hypot(d[0], d[1])), xp.atan2(d[1], d[0])
     return xp.where(moving, course[0], slow[0]), xp.where(moving, course[1], slow[1])
 
 
