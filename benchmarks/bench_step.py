@@ -26,6 +26,7 @@ from auv_sim_node.config import build_faults, build_noise, build_plant
 from larc_bringup.lockstep_recording import LockstepRecorder
 from larc_bringup.lockstep_runner import as_received
 from larc_bringup.trial_inputs import load_trial_inputs, TrialInputs, TrialSettings
+from larc_common import kernels
 from larc_dynamics_ctrl.config import controller_from_config
 from larc_dynamics_ctrl.controller import DynamicController
 from larc_guidance.ffc_los import FfcLosGuidance
@@ -85,7 +86,12 @@ def main() -> None:
     parser.add_argument('--model-error', type=float, default=0.0,
                         help='the controller model error of the trial [-] (default 0.0, '
                              'as bench_trial.py)')
+    parser.add_argument('--kernels', choices=('interpreted', 'compiled', 'auto'),
+                        default='interpreted',
+                        help="the cores' backend (larc_common.kernels; default "
+                             'interpreted)')
     args = parser.parse_args()
+    print(f'kernels: {kernels.use(args.kernels)}')
     settings = TrialSettings(sim_config=CONFIG / 'auv_sim.yaml',
                              guidance_config=CONFIG / 'larc_guidance.yaml',
                              controller_config=CONFIG / 'larc_dynamics_ctrl.yaml',

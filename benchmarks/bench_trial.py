@@ -26,6 +26,7 @@ from ilc_learner.trial import read_trial, Trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup.lockstep_runner import run_trial
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
+from larc_common import kernels
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 
@@ -44,7 +45,12 @@ def main() -> None:
                         help='keep the trial in memory as a campaign does (collect=True)')
     parser.add_argument('--campaign', action='store_true',
                         help="time a Monte Carlo trial's flights (collect, no bag)")
+    parser.add_argument('--kernels', choices=('interpreted', 'compiled', 'auto'),
+                        default='interpreted',
+                        help="the cores' backend (larc_common.kernels; default "
+                             'interpreted)')
     args = parser.parse_args()
+    print(f'kernels: {kernels.use(args.kernels)}')
     compression = args.compression
     settings = dict(sim_config=CONFIG / 'auv_sim.yaml',
                     guidance_config=CONFIG / 'larc_guidance.yaml',

@@ -13,6 +13,8 @@ from ilc_learner.update import QFilter
 from larc_bringup import executors, montecarlo_cli
 from larc_bringup.executors import campaign_executor, ExecutorError
 from larc_bringup.montecarlo import CampaignSpec, fly_trial_set, run_campaign, summarize
+from larc_common import kernels
+from larc_dynamics_ctrl import identification
 from larc_guidance.profile import load_profile
 import numpy as np
 import pytest
@@ -72,6 +74,39 @@ def test_an_unreachable_scheduler_is_refused_in_one_line(monkeypatch) -> None:
         pass
 
 
+@pytest.mark.slow
+def test_compiled_kernels_fly_the_interpreted_campaigns_numbers(config_dir) -> None:
+    pytest.importorskip('numba')
+    entries = {}
+    for backend in ('interpreted', 'compiled'):
+        spec = CampaignSpec(config_dir=config_dir, seed=3, iterations=1,
+                            controllers=('larc', 'arc', 'rc', 'pid'),
+                            window_start=WINDOW_START, kernels=backend)
+        with kernels.using(backend):
+            entries[backend] = _without_wall_time([fly_trial_set(spec, 1)])
+            compiled_for = getattr(identification._estimate, 'signatures', [])
+        # The compiled trial ran numba's estimator; the interpreted one the Python function.
+        assert bool(compiled_for) == (backend == 'compiled'), compiled_for
+    assert kernels.backend() == 'interpreted'
+    assert entries['compiled'] == entries['interpreted']
+    assert entries['compiled'][0]['failed'] == []
+
+
+def test_compiled_kernels_without_numba_are_refused_in_one_line(config_dir, tmp_path, capsys,
+                                                                 monkeypatch) -> None:
+    monkeypatch.setattr(kernels, 'available',
+                        lambda: "numba does not import (ModuleNotFoundError: No module named "
+                                "'numba')")
+    out = tmp_path / 'mc'
+    assert montecarlo_cli.main(['--trials', '1', '--out', str(out), '--config-dir',
+                                str(config_dir), '--kernels', 'compiled']) == 1
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and 'Traceback' not in err
+    assert '--kernels compiled needs numba: numba does not import' in err
+    assert "'numba==0.68.1' or pass --kernels interpreted" in err
+    assert not out.exists()
+
+
 def _digest(directory: Path) -> dict[str, str]:
     return {str(p.relative_to(directory)): hashlib.sha256(p.read_bytes()).hexdigest()
             for p in sorted(directory.rglob('*')) if p.is_file()}
@@ -87,6 +122,9 @@ def test_the_campaign_writes_its_record_report_figures_and_log(config_dir, tmp_p
     assert montecarlo_cli.main(argv) == 0
     document = json.loads((out / 'montecarlo.json').read_text())
     assert document['seed'] == 5
+    # --kernels auto: compiled wherever numba imports.
+    assert document['settings']['kernels'] == (
+        'compiled' if kernels.available() is None else 'interpreted')
     assert [entry['index'] for entry in document['trials']] == [0, 1]
     for entry in document['trials']:
         assert set(entry) == {'index', 'draw', 'results', 'failed', 'wall_s'}

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from larc_common import kernels
 from larc_common.state import Wrench5
 
 CHANNELS = ('surge', 'sway', 'heave', 'pitch', 'yaw')
@@ -66,17 +67,39 @@ class CompositeDisturbance:
         self.components = {name: tuple(components.get(name, ())) for name in CHANNELS}
         self.onset = onset
         self.enabled = enabled
-        # Flattened (channel, amplitude, frequency, phase) for the per-step evaluation.
-        self._terms = tuple((index, s.amplitude, s.frequency, s.phase)
-                            for index, name in enumerate(CHANNELS)
-                            for s in self.components[name])
+        # Flattened channels, amplitudes, frequencies and phases for the per-step kernel.
+        terms = [(index, s.amplitude, s.frequency, s.phase)
+                 for index, name in enumerate(CHANNELS) for s in self.components[name]]
+        self._channels = tuple(term[0] for term in terms)
+        self._amplitudes = tuple(float(term[1]) for term in terms)
+        self._frequencies = tuple(float(term[2]) for term in terms)
+        self._phases = tuple(float(term[3]) for term in terms)
 
     def value(self, t: float) -> Wrench5:
         """Disturbance ``(tau_du, tau_dv, tau_dw, tau_dq, tau_dr)`` at time ``t`` [s]."""
-        if not self.enabled or t < self.onset:
+        if not self.enabled or t < self.onset or not self._channels:
             return (0.0, 0.0, 0.0, 0.0, 0.0)
-        out = [0.0, 0.0, 0.0, 0.0, 0.0]
-        sin = math.sin
-        for index, amplitude, frequency, phase in self._terms:
-            out[index] += amplitude * sin(frequency * t + phase)
-        return (out[0], out[1], out[2], out[3], out[4])
+        return _sum_of_sines(self._channels, self._amplitudes, self._frequencies,
+                             self._phases, t)
+
+
+@kernels.entry
+def _sum_of_sines(channels: tuple[int, ...], amplitudes: tuple[float, ...],
+                  frequencies: tuple[float, ...], phases: tuple[float, ...],
+                  t: float) -> Wrench5:
+    """Return each channel's sum of ``amplitude sin(frequency t + phase)``, in term order."""
+    o0 = o1 = o2 = o3 = o4 = 0.0
+    for k in range(len(channels)):
+        term = amplitudes[k] * math.sin(frequencies[k] * t + phases[k])
+        index = channels[k]
+        if index == 0:
+            o0 += term
+        elif index == 1:
+            o1 += term
+        elif index == 2:
+            o2 += term
+        elif index == 3:
+            o3 += term
+        else:
+            o4 += term
+    return (o0, o1, o2, o3, o4)

@@ -18,11 +18,15 @@ from math import cos, sin
 
 from auv_sim_node.disturbance import CompositeDisturbance
 from auv_sim_node.vehicle import VehicleParameters
+from larc_common import kernels
 from larc_common.errors import UserError
+from larc_common.frames import Vector3
 from larc_common.kinematics import eta_rate
 from larc_common.state import Eta, Nu, VehicleState, Wrench5
 
 _ZERO5: Wrench5 = (0.0, 0.0, 0.0, 0.0, 0.0)
+State10 = tuple[float, float, float, float, float, float, float, float, float, float]
+"""``eta + nu``: the integrated state."""
 _MAX_PITCH = 0.5 * math.pi - 1e-3
 
 
@@ -69,6 +73,7 @@ def _coefficients(p: VehicleParameters) -> tuple[float, ...]:
             p.weight - p.buoyancy, p.restoring_moment)
 
 
+@kernels.helper
 def _rates(c: tuple[float, ...], th: float, ps: float, u: float, v: float, w: float,
            q: float, r: float, fx: float, fy: float, fz: float, mq: float,
            mr: float) -> tuple[Eta, Nu]:
@@ -83,6 +88,68 @@ def _rates(c: tuple[float, ...], th: float, ps: float, u: float, v: float, w: fl
               (m33_11 * u * w - (dq + dqq * abs(q)) * q - bgw * st + mq) * i55,
               (-m22_11 * u * v - (dr + drr * abs(r)) * r + mr) * i66)
     return eta_dot, nu_dot
+
+
+@kernels.entry
+def _advance(c: tuple[float, ...], x: State10, lim: Vector3, lag_half: float,
+             lag_full: float, tau: Vector3, applied: Vector3, d0: Wrench5, d1: Wrench5,
+             d2: Wrench5, dt: float) -> tuple[State10, Vector3, tuple[bool, bool, bool]]:
+    """
+    Return one RK4 step of ``x = eta + nu`` holding the command ``tau`` (a kernel).
+
+    ``tau`` is saturated to ``lim`` and, with ``lag_full`` > 0, lagged from the actuator
+    output ``applied`` (``lag_half``, ``lag_full``: the lag's decay over half a step and a
+    step); ``d0``, ``d1``, ``d2`` are the disturbance at the step's start, middle and end.
+    Returns the new state, the actuator output at the step's end and the saturation flags.
+    """
+    tau1, tau2, tau3 = tau
+    lim1, lim2, lim3 = lim
+    # min(max(tau, -lim), lim), written out: the same values without six builtin calls.
+    c1 = -lim1 if -lim1 > tau1 else tau1
+    c2 = -lim2 if -lim2 > tau2 else tau2
+    c3 = -lim3 if -lim3 > tau3 else tau3
+    if lim1 < c1:
+        c1 = lim1
+    if lim2 < c2:
+        c2 = lim2
+    if lim3 < c3:
+        c3 = lim3
+    saturated = (c1 != tau1, c2 != tau2, c3 != tau3)
+    a1, a2, a3 = applied
+    if lag_full != 0.0:
+        h, f = lag_half, lag_full
+        mid = (c1 + (a1 - c1) * h, c2 + (a2 - c2) * h, c3 + (a3 - c3) * h)
+        end = (c1 + (a1 - c1) * f, c2 + (a2 - c2) * f, c3 + (a3 - c3) * f)
+        start = (a1, a2, a3)
+    else:
+        start = mid = end = (c1, c2, c3)
+    x0, y0, z0, th0, ps0, u0, v0, w0, q0, r0 = x
+    hdt = 0.5 * dt
+    e1, n1 = _rates(c, th0, ps0, u0, v0, w0, q0, r0, start[0] + d0[0], d0[1], d0[2],
+                    start[1] + d0[3], start[2] + d0[4])
+    e2, n2 = _rates(c, th0 + hdt * e1[3], ps0 + hdt * e1[4], u0 + hdt * n1[0],
+                    v0 + hdt * n1[1], w0 + hdt * n1[2], q0 + hdt * n1[3],
+                    r0 + hdt * n1[4], mid[0] + d1[0], d1[1], d1[2], mid[1] + d1[3],
+                    mid[2] + d1[4])
+    e3, n3 = _rates(c, th0 + hdt * e2[3], ps0 + hdt * e2[4], u0 + hdt * n2[0],
+                    v0 + hdt * n2[1], w0 + hdt * n2[2], q0 + hdt * n2[3],
+                    r0 + hdt * n2[4], mid[0] + d1[0], d1[1], d1[2], mid[1] + d1[3],
+                    mid[2] + d1[4])
+    e4, n4 = _rates(c, th0 + dt * e3[3], ps0 + dt * e3[4], u0 + dt * n3[0],
+                    v0 + dt * n3[1], w0 + dt * n3[2], q0 + dt * n3[3], r0 + dt * n3[4],
+                    end[0] + d2[0], d2[1], d2[2], end[1] + d2[3], end[2] + d2[4])
+    s = dt / 6.0
+    new = (x0 + s * (e1[0] + 2.0 * (e2[0] + e3[0]) + e4[0]),
+           y0 + s * (e1[1] + 2.0 * (e2[1] + e3[1]) + e4[1]),
+           z0 + s * (e1[2] + 2.0 * (e2[2] + e3[2]) + e4[2]),
+           th0 + s * (e1[3] + 2.0 * (e2[3] + e3[3]) + e4[3]),
+           ps0 + s * (e1[4] + 2.0 * (e2[4] + e3[4]) + e4[4]),
+           u0 + s * (n1[0] + 2.0 * (n2[0] + n3[0]) + n4[0]),
+           v0 + s * (n1[1] + 2.0 * (n2[1] + n3[1]) + n4[1]),
+           w0 + s * (n1[2] + 2.0 * (n2[2] + n3[2]) + n4[2]),
+           q0 + s * (n1[3] + 2.0 * (n2[3] + n3[3]) + n4[3]),
+           r0 + s * (n1[4] + 2.0 * (n2[4] + n3[4]) + n4[4]))
+    return new, end, saturated
 
 
 def kinetic_energy(p: VehicleParameters, nu: Nu) -> float:
@@ -161,7 +228,7 @@ class Plant:
         if abs(eta[3]) >= _MAX_PITCH:
             raise ValueError(f'initial pitch {eta[3]!r} rad is outside |theta| < pi/2 '
                              '(seed Assumption 1)')
-        self._x = [float(x) for x in values]
+        self._x: State10 = tuple(float(x) for x in values)  # type: ignore[assignment]
         self._t0 = float(t)
         self._steps = 0
         self._tau = (0.0, 0.0, 0.0)
@@ -234,29 +301,7 @@ class Plant:
             raise ValueError(f'non-finite wrench command {(tau1, tau2, tau3)!r}')
         pending = self._pending
         given = (tau1, tau2, tau3)
-        if pending:
-            tau1, tau2, tau3 = pending[0]
-        lim1, lim2, lim3 = self._tau_max
-        # min(max(tau, -lim), lim), written out: the same values without six builtin calls.
-        c1 = -lim1 if -lim1 > tau1 else tau1
-        c2 = -lim2 if -lim2 > tau2 else tau2
-        c3 = -lim3 if -lim3 > tau3 else tau3
-        if lim1 < c1:
-            c1 = lim1
-        if lim2 < c2:
-            c2 = lim2
-        if lim3 < c3:
-            c3 = lim3
-        saturated = (c1 != tau1, c2 != tau2, c3 != tau3)
-        a1, a2, a3 = self._tau
-        if self._lag_full:
-            h, f = self._lag_half, self._lag_full
-            mid = (c1 + (a1 - c1) * h, c2 + (a2 - c2) * h, c3 + (a3 - c3) * h)
-            end = (c1 + (a1 - c1) * f, c2 + (a2 - c2) * f, c3 + (a3 - c3) * f)
-            start = (a1, a2, a3)
-        else:
-            start = mid = end = (c1, c2, c3)
-
+        acting = pending[0] if pending else given
         dt = self.dt
         t = self._t0 + self._steps * dt
         if self.disturbance is None:
@@ -265,34 +310,8 @@ class Plant:
             d0 = self.disturbance_at(t)
             d1 = self.disturbance_at(t + 0.5 * dt)
             d2 = self.disturbance_at(t + dt)
-        c = self._c
-        x0, y0, z0, th0, ps0, u0, v0, w0, q0, r0 = self._x
-        hdt = 0.5 * dt
-
-        e1, n1 = _rates(c, th0, ps0, u0, v0, w0, q0, r0, start[0] + d0[0], d0[1], d0[2],
-                        start[1] + d0[3], start[2] + d0[4])
-        e2, n2 = _rates(c, th0 + hdt * e1[3], ps0 + hdt * e1[4], u0 + hdt * n1[0],
-                        v0 + hdt * n1[1], w0 + hdt * n1[2], q0 + hdt * n1[3],
-                        r0 + hdt * n1[4], mid[0] + d1[0], d1[1], d1[2], mid[1] + d1[3],
-                        mid[2] + d1[4])
-        e3, n3 = _rates(c, th0 + hdt * e2[3], ps0 + hdt * e2[4], u0 + hdt * n2[0],
-                        v0 + hdt * n2[1], w0 + hdt * n2[2], q0 + hdt * n2[3],
-                        r0 + hdt * n2[4], mid[0] + d1[0], d1[1], d1[2], mid[1] + d1[3],
-                        mid[2] + d1[4])
-        e4, n4 = _rates(c, th0 + dt * e3[3], ps0 + dt * e3[4], u0 + dt * n3[0],
-                        v0 + dt * n3[1], w0 + dt * n3[2], q0 + dt * n3[3], r0 + dt * n3[4],
-                        end[0] + d2[0], d2[1], d2[2], end[1] + d2[3], end[2] + d2[4])
-        s = dt / 6.0
-        new = [x0 + s * (e1[0] + 2.0 * (e2[0] + e3[0]) + e4[0]),
-               y0 + s * (e1[1] + 2.0 * (e2[1] + e3[1]) + e4[1]),
-               z0 + s * (e1[2] + 2.0 * (e2[2] + e3[2]) + e4[2]),
-               th0 + s * (e1[3] + 2.0 * (e2[3] + e3[3]) + e4[3]),
-               ps0 + s * (e1[4] + 2.0 * (e2[4] + e3[4]) + e4[4]),
-               u0 + s * (n1[0] + 2.0 * (n2[0] + n3[0]) + n4[0]),
-               v0 + s * (n1[1] + 2.0 * (n2[1] + n3[1]) + n4[1]),
-               w0 + s * (n1[2] + 2.0 * (n2[2] + n3[2]) + n4[2]),
-               q0 + s * (n1[3] + 2.0 * (n2[3] + n3[3]) + n4[3]),
-               r0 + s * (n1[4] + 2.0 * (n2[4] + n3[4]) + n4[4])]
+        new, end, saturated = _advance(self._c, self._x, self._tau_max, self._lag_half,
+                                       self._lag_full, acting, self._tau, d0, d1, d2, dt)
         if not (abs(new[3]) < _MAX_PITCH and math.isfinite(sum(new))):
             raise PlantError(
                 f'plant state left the model domain at t = {t + dt:.3f} s (pitch '

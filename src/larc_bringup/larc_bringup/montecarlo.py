@@ -42,6 +42,7 @@ from larc_bringup.draws import (
 from larc_bringup.lockstep_runner import run_trial, TrialResult
 from larc_bringup.stack import CONFIG_FILES, CONTROLLER_PARAMS, GUIDANCE_PARAMS, SIM_PARAMS
 from larc_bringup.trial_inputs import load_all_parameters, load_trial_inputs, TrialSettings
+from larc_common import kernels
 from larc_common.errors import UserError
 from larc_common.files import write_atomically
 from larc_common.params import ParameterError, ParamValue
@@ -99,6 +100,9 @@ class CampaignSpec:
         Configure the controllers for each trial's drawn latency (ARC and RC predict it,
         PID is rated for it), as a vehicle's are for its measured one; False (the default)
         leaves it unknown to them, like the drawn damping.
+    kernels
+        The cores' backend in each worker (:func:`larc_common.kernels.use`): ``interpreted``
+        or ``compiled``, which give the same numbers.
 
     """
 
@@ -114,8 +118,11 @@ class CampaignSpec:
     bags: Path | None = None
     dt: float = 0.01
     latency_known: bool = False
+    kernels: str = 'interpreted'
 
     def __post_init__(self) -> None:
+        if self.kernels not in kernels.BACKENDS:
+            raise ValueError(f'kernels must be one of {kernels.BACKENDS}, got {self.kernels!r}')
         unknown = set(self.controllers) - set(CONTROLLERS)
         if unknown or not self.controllers:
             raise ValueError(f'controllers must be a subset of {CONTROLLERS}, got '
@@ -137,7 +144,7 @@ class CampaignSpec:
                 'learning': {'gain': self.gain, 'lead_s': self.lead,
                              'q_filter': self.q_filter},
                 'bags': None if self.bags is None else str(self.bags),
-                'latency_known': self.latency_known}
+                'latency_known': self.latency_known, 'kernels': self.kernels}
 
 
 @functools.lru_cache(maxsize=4)
@@ -234,6 +241,12 @@ def fly_trial_set(spec: CampaignSpec, index: int) -> dict[str, Any]:
     "mae", "mse"}``), ``failed`` (``{"controller", "reason"}``, LARC's with its ``k``) and
     the wall time ``wall_s``.
     """
+    # In this worker, whichever executor started it; the worker's backend again after.
+    with kernels.using(spec.kernels):
+        return _fly_trial_set(spec, index)
+
+
+def _fly_trial_set(spec: CampaignSpec, index: int) -> dict[str, Any]:
     start = time.perf_counter()
     draw = draw_trial(spec.seed, index, base_scenario(spec.config_dir), spec.ranges)
     results: dict[str, Any] = {}

@@ -23,6 +23,7 @@ from larc_bringup.montecarlo import (
 )
 from larc_bringup.montecarlo_report import OUTPUTS, write_report
 from larc_bringup.progress import CampaignProgress
+from larc_common import kernels
 from larc_common.errors import UserError
 from larc_common.files import check_output_directory, OutputExistsError
 
@@ -69,6 +70,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="configure the controllers for each trial's drawn latency (ARC "
                              'and RC predict it, PID is rated for it); default: unknown to '
                              'them, like the drawn damping')
+    parser.add_argument('--kernels', choices=('auto', *kernels.BACKENDS), default='auto',
+                        help="the cores' backend: compiled by numba or interpreted, the same "
+                             'numbers either way; auto: compiled when numba imports '
+                             '(larc_common.kernels)')
     parser.add_argument('--quiet', action='store_true', help='no progress line')
     parser.add_argument('--force', action='store_true',
                         help='overwrite the outputs of an earlier campaign in DIR')
@@ -84,6 +89,21 @@ def _trial_line(entry: dict[str, Any]) -> str:
                      for failure in entry['failed'])
     return ('trial {index}: total MAE '.format(**entry) + ', '.join(parts) + failed
             + ' ({wall_s:.1f} s)'.format(**entry))
+
+
+def _kernels(requested: str) -> tuple[str, str | None]:
+    """Return the backend for ``--kernels`` and, if it cannot be had, why not."""
+    missing = kernels.available()
+    if requested == 'auto':
+        return ('interpreted' if missing else 'compiled'), None
+    return requested, missing if requested == 'compiled' else None
+
+
+def _describe_kernels(backend: str) -> str:
+    if backend == 'compiled':
+        return 'compiled kernels (numba)'
+    missing = kernels.available()
+    return 'interpreted kernels' + ('' if missing is None else f' ({missing})')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -109,13 +129,18 @@ def main(argv: list[str] | None = None) -> int:
     if not chosen or set(chosen) - set(CONTROLLERS):
         parser.error(f'--controllers takes larc, arc, rc, pid; got {args.controllers!r}')
     out: Path = args.out
+    backend, why = _kernels(args.kernels)
     spec = CampaignSpec(config_dir=args.config_dir.resolve(), seed=args.seed,
                         iterations=args.iterations, controllers=chosen,
                         window_start=args.window_start, gain=args.gain, lead=args.lead,
                         bags=(out / BAGS).resolve() if args.bags else None,
-                        latency_known=args.latency_known)
+                        latency_known=args.latency_known, kernels=backend)
     start = time.perf_counter()
     try:
+        if why is not None:
+            raise kernels.KernelError(f'--kernels compiled needs numba: {why}; install '
+                                      f"'{kernels.NUMBA_REQUIREMENT}' or pass --kernels "
+                                      'interpreted')
         check_output_directory(out, overwrite=True)
         for name in (*OUTPUTS, LOG_NAME) + ((BAGS,) if args.bags else ()):
             if (out / name).exists() and not args.force:
@@ -128,8 +153,8 @@ def main(argv: list[str] | None = None) -> int:
         with campaign_executor(args.workers, args.scheduler) as (executor, where):
             out.mkdir(parents=True, exist_ok=True)  # once the executor is up
             log = (out / LOG_NAME).open('w', encoding='utf-8')
-            print(f'montecarlo: {args.trials} trials of a {duration:.0f} s route on {where}',
-                  file=sys.stderr, flush=True)
+            print(f'montecarlo: {args.trials} trials of a {duration:.0f} s route on {where}, '
+                  f'{_describe_kernels(backend)}', file=sys.stderr, flush=True)
             progress = CampaignProgress(sys.stderr, log) if not args.quiet else None
             failed = 0
 

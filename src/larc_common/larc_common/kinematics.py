@@ -11,6 +11,7 @@ from __future__ import annotations
 from math import cos, sin
 from typing import Any
 
+from larc_common import kernels
 from larc_common.frames import Vector3
 from larc_common.lanes import SCALAR
 from larc_common.state import Eta
@@ -19,6 +20,7 @@ from larc_common.state import Eta
 # tests, compare these results bit for bit.
 
 
+@kernels.helper
 def eta_rate(cos_theta: float, sin_theta: float, cos_psi: float, sin_psi: float, u: float,
              v: float, w: float, q: float, r: float) -> Eta:
     """

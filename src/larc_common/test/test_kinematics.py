@@ -21,15 +21,22 @@ def rotation(theta: float, psi: float) -> Rotation:
 
 
 def test_module_imports_only_math_and_frames() -> None:
-    """The kinematics stay plain ``math`` on floats; ``larc_common.lanes`` holds the rest."""
+    """
+    The kinematics stay plain ``math`` on floats; ``larc_common.lanes`` holds the rest.
+
+    ``from larc_common import kernels`` marks ``eta_rate`` for the compiled kernels; that
+    module imports numba only when they are asked for.
+    """
     assert kin.__file__ is not None
     tree = ast.parse(pathlib.Path(kin.__file__).read_text(encoding='utf-8'))
     imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import)
                 for alias in node.names}
     imported |= {node.module for node in ast.walk(tree)
                  if isinstance(node, ast.ImportFrom) and node.module is not None}
-    assert imported <= {'math', '__future__', 'typing', 'larc_common.frames',
+    assert imported <= {'math', '__future__', 'typing', 'larc_common', 'larc_common.frames',
                         'larc_common.lanes', 'larc_common.state'}, imported
+    assert {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+            and node.module == 'larc_common' for alias in node.names} == {'kernels'}
 
 
 @pytest.mark.parametrize(('theta', 'psi'), ANGLES)

@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from larc_common import kernels
 from larc_common.frames import Vector3
 from larc_dynamics_ctrl.model import KnownModel, ParameterSet, PER_CHANNEL
 
@@ -139,61 +140,87 @@ class ChannelRls:
             Time since the previous update [s], for the rate limit.
 
         """
-        p11, p12, p13, p22, p23, p33 = self._p
-        t1, t2, t3 = self._theta
-        lam = self._lam
-        g1 = p11 * f1 + p12 * f2 + p13 * f3
-        g2 = p12 * f1 + p22 * f2 + p23 * f3
-        g3 = p13 * f1 + p23 * f2 + p33 * f3
-        s = lam + f1 * g1 + f2 * g2 + f3 * g3
-        error = y - (f1 * t1 + f2 * t2 + f3 * t3)
-        if not (s > 0.0 and math.isfinite(s) and math.isfinite(error)):
+        return self.take(_rls_step(self._p, self._theta, self._lam, self._p0,
+                                   self._trace_max, self._rate, self._lo, self._hi, f1, f2,
+                                   f3, y, dt))
+
+    def state(self) -> ChannelState:
+        """Return ``P``, the estimate and the settings, as :func:`_rls_step` takes them."""
+        return (self._p, self._theta, self._lam, self._p0, self._trace_max, self._rate,
+                self._lo, self._hi)
+
+    def take(self, update: ChannelOutput) -> float:
+        """Keep an update of :func:`_rls_step` on :meth:`state`; return its prediction error."""
+        self._p, self._theta, error, broke = update
+        if broke:
             self.resets += 1
-            self._p = self._initial_covariance()
-            return error
-        w = 1.0 / s
-        h1, h2, h3 = g1 * w, g2 * w, g3 * w
-        n11 = p11 - g1 * h1
-        n22 = p22 - g2 * h2
-        n33 = p33 - g3 * h3
-        trace = n11 + n22 + n33
-        # Forgetting divides by lambda; the trace guard scales instead when that would take
-        # trace(P) above its bound.
-        scale = 1.0 / lam
-        if trace * scale > self._trace_max:
-            scale = self._trace_max / trace
-        p = self._p = (n11 * scale, (p12 - g1 * h2) * scale, (p13 - g1 * h3) * scale,
-                       n22 * scale, (p23 - g2 * h3) * scale, n33 * scale)
-        e1, e2, e3 = t1 + h1 * error, t2 + h2 * error, t3 + h3 * error
-        # The rate limit and the bounds together confine the new estimate to one box, which
-        # contains the previous estimate.
-        limit = self._rate * dt
-        lo1, lo2, lo3 = self._lo
-        hi1, hi2, hi3 = self._hi
-        # max(lo, x) and min(hi, x) written out: the same values (the builtins keep the
-        # first argument unless the second is strictly beyond it), without six calls.
-        l1, u1 = t1 - limit, t1 + limit
-        l2, u2 = t2 - limit, t2 + limit
-        l3, u3 = t3 - limit, t3 + limit
-        if not l1 > lo1:
-            l1 = lo1
-        if not u1 < hi1:
-            u1 = hi1
-        if not l2 > lo2:
-            l2 = lo2
-        if not u2 < hi2:
-            u2 = hi2
-        if not l3 > lo3:
-            l3 = lo3
-        if not u3 < hi3:
-            u3 = hi3
-        if l1 <= e1 <= u1 and l2 <= e2 <= u2 and l3 <= e3 <= u3:
-            self._theta = (e1, e2, e3)
-        else:
-            self._theta = _project((e1, e2, e3), (l1, l2, l3), (u1, u2, u3), p)
         return error
 
 
+Covariance = tuple[float, float, float, float, float, float]
+"""The upper triangle of a channel's ``P`` by rows: (p11, p12, p13, p22, p23, p33)."""
+
+
+@kernels.helper
+def _rls_step(p: Covariance, theta: Vector3, lam: float, p0: float, trace_max: float,
+              rate: float, lo: Vector3, hi: Vector3, f1: float, f2: float, f3: float,
+              y: float, dt: float) -> tuple[Covariance, Vector3, float, bool]:
+    """
+    Return :meth:`ChannelRls.update`'s new ``P`` and estimate, prediction error, breakdown.
+
+    A breakdown (``lambda + phi^T P phi`` not positive and finite, or a non-finite error)
+    restarts ``P`` from ``p0 I`` and keeps the estimate.
+    """
+    p11, p12, p13, p22, p23, p33 = p
+    t1, t2, t3 = theta
+    g1 = p11 * f1 + p12 * f2 + p13 * f3
+    g2 = p12 * f1 + p22 * f2 + p23 * f3
+    g3 = p13 * f1 + p23 * f2 + p33 * f3
+    s = lam + f1 * g1 + f2 * g2 + f3 * g3
+    error = y - (f1 * t1 + f2 * t2 + f3 * t3)
+    if not (s > 0.0 and math.isfinite(s) and math.isfinite(error)):
+        return (p0, 0.0, 0.0, p0, 0.0, p0), theta, error, True
+    w = 1.0 / s
+    h1, h2, h3 = g1 * w, g2 * w, g3 * w
+    n11 = p11 - g1 * h1
+    n22 = p22 - g2 * h2
+    n33 = p33 - g3 * h3
+    trace = n11 + n22 + n33
+    # Forgetting divides by lambda; the trace guard scales instead when that would take
+    # trace(P) above its bound.
+    scale = 1.0 / lam
+    if trace * scale > trace_max:
+        scale = trace_max / trace
+    new_p = (n11 * scale, (p12 - g1 * h2) * scale, (p13 - g1 * h3) * scale,
+             n22 * scale, (p23 - g2 * h3) * scale, n33 * scale)
+    e1, e2, e3 = t1 + h1 * error, t2 + h2 * error, t3 + h3 * error
+    # The rate limit and the bounds together confine the new estimate to one box, which
+    # contains the previous estimate.
+    limit = rate * dt
+    lo1, lo2, lo3 = lo
+    hi1, hi2, hi3 = hi
+    # max(lo, x) and min(hi, x) written out: the same values (the builtins keep the
+    # first argument unless the second is strictly beyond it), without six calls.
+    l1, u1 = t1 - limit, t1 + limit
+    l2, u2 = t2 - limit, t2 + limit
+    l3, u3 = t3 - limit, t3 + limit
+    if not l1 > lo1:
+        l1 = lo1
+    if not u1 < hi1:
+        u1 = hi1
+    if not l2 > lo2:
+        l2 = lo2
+    if not u2 < hi2:
+        u2 = hi2
+    if not l3 > lo3:
+        l3 = lo3
+    if not u3 < hi3:
+        u3 = hi3
+    if l1 <= e1 <= u1 and l2 <= e2 <= u2 and l3 <= e3 <= u3:
+        return new_p, (e1, e2, e3), error, False
+    return new_p, _project((e1, e2, e3), (l1, l2, l3), (u1, u2, u3), new_p), error, False
+
+@kernels.helper
 def _project(theta: Vector3, lower: Vector3, upper: Vector3,
              p: tuple[float, float, float, float, float, float]) -> Vector3:
     """
@@ -304,8 +331,8 @@ class ParameterEstimator:
         self.last_error: Vector3 = (0.0, 0.0, 0.0)
         """Prediction errors ``epsilon`` of the last update (N, N m, N m)."""
         self._started = False
-        self._x: tuple[float, ...] = ()
-        self._xf: tuple[float, ...] = ()
+        self._x: Signals = (0.0,) * 14
+        self._xf: Signals = (0.0,) * 14
         self._tau_f: Vector3 = (0.0, 0.0, 0.0)
 
     def reset(self) -> None:
@@ -340,51 +367,85 @@ class ParameterEstimator:
             Input applied during the step (after saturation) [N, N m, N m].
 
         """
-        sin_theta = math.sin(theta)
-        # Current raw signals: the three velocities, the nine regressor entries, g0.
-        x = (u, q, r,
-             v * r - w * q, -u, -abs(u) * u,
-             u * w, -q, -abs(q) * q,
-             -u * v, -r, -abs(r) * r,
-             -self._wb * sin_theta, -self._bg * sin_theta)
         if not self._started:
             # Filters of the velocities start at the velocities, all others at zero, so that
             # (9f) holds from the first sample on.
-            self._x = x
-            self._xf = (u, q, r) + (0.0,) * 11
+            self._x = _raw_signals(self._wb, self._bg, math.sin(theta), u, v, w, q, r)
+            self._xf = (u, q, r, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             self._tau_f = (0.0, 0.0, 0.0)
             self._started = True
             return
         if dt <= 0.0:
             return
-        a = self._a
-        half = 0.5 * a * dt
-        c = (1.0 - half) / (1.0 + half)
-        gain = 1.0 - c
-        hgain = 0.5 * gain
-        # Tustin step of the 14 filters, written out (a loop over them costs more than the
-        # arithmetic): xf = c xf + (1 - c) / 2 (x + x_before).
-        f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13 = self._xf
-        b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12, b13 = self._x
-        x0, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12, x13 = x
-        xf = (c * f0 + hgain * (x0 + b0), c * f1 + hgain * (x1 + b1),
-              c * f2 + hgain * (x2 + b2), c * f3 + hgain * (x3 + b3),
-              c * f4 + hgain * (x4 + b4), c * f5 + hgain * (x5 + b5),
-              c * f6 + hgain * (x6 + b6), c * f7 + hgain * (x7 + b7),
-              c * f8 + hgain * (x8 + b8), c * f9 + hgain * (x9 + b9),
-              c * f10 + hgain * (x10 + b10), c * f11 + hgain * (x11 + b11),
-              c * f12 + hgain * (x12 + b12), c * f13 + hgain * (x13 + b13))
-        self._x = x
-        old_tau = self._tau_f
-        tau_f1 = c * old_tau[0] + gain * tau1
-        tau_f2 = c * old_tau[1] + gain * tau2
-        tau_f3 = c * old_tau[2] + gain * tau3
-        self._xf, self._tau_f = xf, (tau_f1, tau_f2, tau_f3)
         known = self.known
-        y1 = known.m11 * a * (u - xf[0]) - xf[12] - tau_f1
-        y2 = known.m55 * a * (q - xf[1]) - xf[13] - tau_f2
-        y3 = known.m66 * a * (r - xf[2]) - tau_f3
         c1, c2, c3 = self.channels
-        self.last_error = (c1.update(xf[3], xf[4], xf[5], y1, dt),
-                           c2.update(xf[6], xf[7], xf[8], y2, dt),
-                           c3.update(xf[9], xf[10], xf[11], y3, dt))
+        self._x, self._xf, self._tau_f, out1, out2, out3 = _estimate(
+            self._a, known.m11, known.m55, known.m66, self._wb, self._bg, self._x, self._xf,
+            self._tau_f, theta, u, v, w, q, r, tau1, tau2, tau3, dt, c1.state(), c2.state(),
+            c3.state())
+        self.last_error = (c1.take(out1), c2.take(out2), c3.take(out3))
+
+
+Signals = tuple[float, float, float, float, float, float, float, float, float, float, float,
+                float, float, float]
+"""The estimator's 14 raw signals: ``u, q, r``, the nine regressor entries, the two ``g0``."""
+ChannelState = tuple[Covariance, Vector3, float, float, float, float, Vector3, Vector3]
+"""What :func:`_rls_step` needs of a channel besides the sample (:meth:`ChannelRls.state`)."""
+ChannelOutput = tuple[Covariance, Vector3, float, bool]
+"""What :func:`_rls_step` returns (:meth:`ChannelRls.take`)."""
+
+
+@kernels.helper
+def _raw_signals(wb: float, bg: float, sin_theta: float, u: float, v: float, w: float,
+                 q: float, r: float) -> Signals:
+    """Return the velocities, the regressor of eq. (9) and ``g0`` for one sample."""
+    return (u, q, r,
+            v * r - w * q, -u, -abs(u) * u,
+            u * w, -q, -abs(q) * q,
+            -u * v, -r, -abs(r) * r,
+            -wb * sin_theta, -bg * sin_theta)
+
+
+@kernels.entry
+def _estimate(a: float, m11: float, m55: float, m66: float, wb: float, bg: float,
+              before: Signals, filtered: Signals, tau_filtered: Vector3, theta: float, u: float,
+              v: float, w: float, q: float, r: float, tau1: float, tau2: float, tau3: float,
+              dt: float, ch1: ChannelState, ch2: ChannelState, ch3: ChannelState
+              ) -> tuple[Signals, Signals, Vector3, ChannelOutput, ChannelOutput,
+                         ChannelOutput]:
+    """
+    Return :meth:`ParameterEstimator.update`'s new filters and its three channels' updates.
+
+    A kernel: the Tustin step of the state-variable filters from the previous sample
+    ``before``, the filtered measurements ``y`` and one :func:`_rls_step` per channel.
+    """
+    x = _raw_signals(wb, bg, math.sin(theta), u, v, w, q, r)
+    half = 0.5 * a * dt
+    c = (1.0 - half) / (1.0 + half)
+    gain = 1.0 - c
+    hgain = 0.5 * gain
+    # Tustin step of the 14 filters, written out (a loop over them costs more than the
+    # arithmetic): xf = c xf + (1 - c) / 2 (x + x_before).
+    f0, f1, f2, f3, f4, f5, f6, f7, f8, f9, f10, f11, f12, f13 = filtered
+    b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12, b13 = before
+    x0, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12, x13 = x
+    xf = (c * f0 + hgain * (x0 + b0), c * f1 + hgain * (x1 + b1),
+          c * f2 + hgain * (x2 + b2), c * f3 + hgain * (x3 + b3),
+          c * f4 + hgain * (x4 + b4), c * f5 + hgain * (x5 + b5),
+          c * f6 + hgain * (x6 + b6), c * f7 + hgain * (x7 + b7),
+          c * f8 + hgain * (x8 + b8), c * f9 + hgain * (x9 + b9),
+          c * f10 + hgain * (x10 + b10), c * f11 + hgain * (x11 + b11),
+          c * f12 + hgain * (x12 + b12), c * f13 + hgain * (x13 + b13))
+    tau_f1 = c * tau_filtered[0] + gain * tau1
+    tau_f2 = c * tau_filtered[1] + gain * tau2
+    tau_f3 = c * tau_filtered[2] + gain * tau3
+    y1 = m11 * a * (u - xf[0]) - xf[12] - tau_f1
+    y2 = m55 * a * (q - xf[1]) - xf[13] - tau_f2
+    y3 = m66 * a * (r - xf[2]) - tau_f3
+    out1 = _rls_step(ch1[0], ch1[1], ch1[2], ch1[3], ch1[4], ch1[5], ch1[6], ch1[7],
+                     xf[3], xf[4], xf[5], y1, dt)
+    out2 = _rls_step(ch2[0], ch2[1], ch2[2], ch2[3], ch2[4], ch2[5], ch2[6], ch2[7],
+                     xf[6], xf[7], xf[8], y2, dt)
+    out3 = _rls_step(ch3[0], ch3[1], ch3[2], ch3[3], ch3[4], ch3[5], ch3[6], ch3[7],
+                     xf[9], xf[10], xf[11], y3, dt)
+    return x, xf, (tau_f1, tau_f2, tau_f3), out1, out2, out3

@@ -1,0 +1,93 @@
+"""The kernel backends: switching, refusal without numba, the same bits compiled and not."""
+
+import math
+import random
+import subprocess
+import sys
+
+from larc_common import kernels
+import pytest
+
+
+@kernels.helper
+def _toy_helper(a: float, b: float) -> tuple[float, float]:
+    return math.atan2(a, b), a * b + math.sin(b)
+
+
+@kernels.entry
+def _toy_kernel(a: float, b: float) -> tuple[float, float, bool]:
+    x, y = _toy_helper(a, b)
+    return x + y, math.exp(-abs(y)), x > y
+
+
+_TOY = _toy_kernel
+
+
+@pytest.fixture
+def restore_backend():
+    """Put the interpreted kernels back after a test that switches."""
+    yield
+    kernels.use('interpreted')
+
+
+def test_the_interpreted_backend_runs_the_python_functions() -> None:
+    assert kernels.backend() == 'interpreted'
+    assert _toy_kernel is _TOY
+
+
+def test_the_compiled_backend_rebinds_each_entry_and_can_switch_back(restore_backend) -> None:
+    pytest.importorskip('numba')
+    assert kernels.use('compiled') == 'compiled' == kernels.backend()
+    compiled = globals()['_toy_kernel']
+    assert compiled is not _TOY and kernels.python_function(compiled) is _TOY
+    assert kernels.use('interpreted') == 'interpreted'
+    assert globals()['_toy_kernel'] is _TOY
+
+
+def test_compiled_kernels_give_the_interpreted_bits(restore_backend) -> None:
+    pytest.importorskip('numba')
+    kernels.use('compiled')
+    compiled = globals()['_toy_kernel']
+    rng = random.Random(5)
+    cases = [(rng.gauss(0.0, 1.0) * 10.0 ** rng.uniform(-3, 3),
+              rng.gauss(0.0, 1.0) * 10.0 ** rng.uniform(-3, 3)) for _ in range(5000)]
+    cases += [(0.0, -0.0), (-0.0, 0.0), (math.inf, 1.0), (math.nan, 1.0)]
+    for a, b in cases:
+        got, want = compiled(a, b), _TOY(a, b)
+        assert [_bits(v) for v in got] == [_bits(v) for v in want], (a, b)
+
+
+def test_auto_picks_compiled_when_numba_imports(restore_backend, monkeypatch) -> None:
+    monkeypatch.setattr(kernels, 'available', lambda: 'numba does not import (ImportError: x)')
+    assert kernels.use('auto') == 'interpreted'
+    pytest.importorskip('numba')
+    monkeypatch.undo()
+    assert kernels.use('auto') == 'compiled'
+
+
+def test_compiled_without_numba_is_refused_with_the_fix(monkeypatch) -> None:
+    monkeypatch.setattr(kernels, 'available', lambda: 'numba does not import (ImportError: x)')
+    with pytest.raises(kernels.KernelError, match=r'need numba: .*ImportError: x.*pip install '
+                                                  r'numba==0\.68\.1.*interpreted'):
+        kernels.use('compiled')
+    assert kernels.backend() == 'interpreted' and _toy_kernel is _TOY
+
+
+def test_an_unknown_backend_is_refused() -> None:
+    with pytest.raises(ValueError, match="unknown kernel backend 'fast': use one of "
+                                         'interpreted, compiled or auto'):
+        kernels.use('fast')
+
+
+def _bits(value: float | bool) -> str:
+    return repr(value) if isinstance(value, bool) else float(value).hex()
+
+
+def test_the_cores_do_not_import_numba_until_compiled_kernels_are_asked_for() -> None:
+    # A node process pays neither numba's import (0.3 s, 65 MB) nor its compilation.
+    code = ('import sys; import auv_sim_node.plant, larc_dynamics_ctrl.controller, '
+            'larc_guidance.ffc_los, larc_bringup.lockstep_runner; '
+            "print('numba' in sys.modules)")
+    run = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True)
+    assert run.stdout.strip() == 'False'
