@@ -20,6 +20,7 @@ from larc_common.cdr import CdrLayoutError
 from larc_common.conversions import FrameError
 from larc_common.errors import UserError
 from larc_common.files import OutputExistsError, OutputPathError
+from larc_common.kernels import KernelError
 from larc_common.params import MissingParametersError, ParameterError
 from larc_guidance.profile import ProfileError
 from larc_guidance.trajectory import TrajectoryError
@@ -33,7 +34,7 @@ USER_ERRORS = {
     BagError: ValueError, LearnError: ValueError, PlantError: RuntimeError,
     LockstepTimeoutError: RuntimeError, GraphError: RuntimeError,
     OdometryTimeoutError: RuntimeError, CdrLayoutError: ValueError, BagRecoveryError: ValueError,
-    ExecutorError: RuntimeError, FlightFailedError: RuntimeError,
+    ExecutorError: RuntimeError, FlightFailedError: RuntimeError, KernelError: RuntimeError,
 }
 # Errors built from data, not from a message; each is a subclass of a user error above.
 STRUCTURED_ERRORS = {MissingParametersError: ParameterError}

@@ -99,8 +99,8 @@ def use(name: str) -> str:
     if name == 'auto':
         name = 'interpreted' if available() is not None else 'compiled'
     if name not in BACKENDS:
-        raise ValueError(f'unknown kernel backend {name!r}: use one of {", ".join(BACKENDS)} '
-                         'or auto')
+        choices = ', '.join(BACKENDS)
+        raise ValueError(f'unknown kernel backend {name!r}: use one of {choices} or auto')
     if name == 'compiled':
         reason = available()
         if reason is not None:

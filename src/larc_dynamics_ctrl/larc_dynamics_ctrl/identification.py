@@ -220,6 +220,7 @@ def _rls_step(p: Covariance, theta: Vector3, lam: float, p0: float, trace_max: f
         return new_p, (e1, e2, e3), error, False
     return new_p, _project((e1, e2, e3), (l1, l2, l3), (u1, u2, u3), new_p), error, False
 
+
 @kernels.helper
 def _project(theta: Vector3, lower: Vector3, upper: Vector3,
              p: tuple[float, float, float, float, float, float]) -> Vector3:
