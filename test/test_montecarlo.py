@@ -10,7 +10,7 @@ from ilc_learner.learning import learn
 from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import read_trial
 from ilc_learner.update import QFilter
-from larc_bringup import executors, montecarlo_cli
+from larc_bringup import executors, lockstep_runner, montecarlo_cli
 from larc_bringup.executors import campaign_executor, ExecutorError
 from larc_bringup.montecarlo import CampaignSpec, fly_trial_set, run_campaign, summarize
 from larc_common import kernels
@@ -84,9 +84,10 @@ def test_compiled_kernels_fly_the_interpreted_campaigns_numbers(config_dir) -> N
                             window_start=WINDOW_START, kernels=backend)
         with kernels.using(backend):
             entries[backend] = _without_wall_time([fly_trial_set(spec, 1)])
-            compiled_for = getattr(identification._estimate, 'signatures', [])
-        # The compiled trial ran numba's estimator; the interpreted one the Python function.
-        assert bool(compiled_for) == (backend == 'compiled'), compiled_for
+            compiled_for = [getattr(kernel, 'signatures', []) for kernel in (
+                identification._estimate, lockstep_runner._received_attitude)]
+        # The compiled trial ran numba's kernels; the interpreted one the Python functions.
+        assert all(bool(ran) == (backend == 'compiled') for ran in compiled_for), compiled_for
     assert kernels.backend() == 'interpreted'
     assert entries['compiled'] == entries['interpreted']
     assert entries['compiled'][0]['failed'] == []

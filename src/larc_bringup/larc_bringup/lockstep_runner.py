@@ -37,7 +37,7 @@ from larc_bringup.trial_inputs import (
     TrialSettings,
 )
 from larc_common import conversions as cv
-from larc_common import frames, topics
+from larc_common import frames, kernels
 from larc_common.lanes import LANES, SCALAR
 from larc_common.stamps import NS_PER_S, seconds_from_sec_nanosec, stamp_ns, stamp_sec_nanosec
 from larc_common.state import Eta, Nu, VehicleState
@@ -450,14 +450,24 @@ def forget_route_references() -> None:
 
 
 def received_odometry(measured: VehicleState) -> VehicleState:
-    """Return ``measured`` as read from its ``auv/odometry`` message (stamp, quaternion)."""
+    """
+    Return ``measured`` as read from its ``auv/odometry`` message (stamp, quaternion).
+
+    :func:`larc_common.conversions.state_from_pose_twist` of the message's fields, whose
+    frames are the stack's own: the stamp's seconds and the attitude's quaternion round
+    trip (:func:`_received_attitude`); positions and velocities cross unchanged.
+    """
     sec, nanosec = divmod(stamp_ns(measured.t), NS_PER_S)
     x, y, z, theta, psi = measured.eta
-    u, v, w, q, r = measured.nu
-    return cv.state_from_pose_twist(
-        seconds_from_sec_nanosec(sec, nanosec), topics.FRAME_ODOM_NED,
-        topics.FRAME_BASE_LINK_FSD, (x, y, z), frames.euler_zyx_to_quaternion(0.0, theta, psi),
-        (u, v, w), (0.0, q, r))
+    theta, psi = _received_attitude(theta, psi)
+    return VehicleState(seconds_from_sec_nanosec(sec, nanosec), (x, y, z, theta, psi),
+                        measured.nu)
+
+
+@kernels.entry
+def _received_attitude(theta: float, psi: float) -> tuple[float, float]:
+    """Return the pitch and yaw [rad] guidance reads from the odometry's quaternion."""
+    return cv.attitude_from_quaternion(frames.euler_zyx_to_quaternion(0.0, theta, psi))
 
 
 def received_reference(sample: ReferenceSample, xp: Any = SCALAR) -> ReferenceSample:

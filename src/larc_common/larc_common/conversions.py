@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import math
 from typing import Any
 
-from larc_common import frames
+from larc_common import frames, kernels
 from larc_common.errors import UserError
 from larc_common.stamps import ns_from_sec_nanosec, seconds_from_sec_nanosec, stamp_sec_nanosec
 from larc_common.state import Eta, Nu, VehicleState, Wrench5, WrenchCommand
@@ -232,6 +232,21 @@ def state_from_odometry(msg: Any) -> VehicleState:
                                  (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z))
 
 
+@kernels.helper
+def attitude_from_quaternion(orientation: frames.Quaternion) -> tuple[float, float]:
+    """
+    Return the pitch and yaw [rad] of an odometry's orientation (body FSD in NED).
+
+    Raises
+    ------
+    ValueError
+        If the quaternion is zero or not finite.
+
+    """
+    _, theta, psi = frames.quaternion_to_euler_zyx(frames.normalize_quaternion(orientation))
+    return theta, psi
+
+
 def state_from_pose_twist(t: float, frame: str, child: str, position: frames.Vector3,
                           orientation: frames.Quaternion, linear: frames.Vector3,
                           angular: frames.Vector3) -> VehicleState:
@@ -246,7 +261,7 @@ def state_from_pose_twist(t: float, frame: str, child: str, position: frames.Vec
                 'these frame pairs')
         position, orientation = frames.pose_enu_flu_to_ned_fsd(position, orientation)
         linear, angular = frames.twist_flu_to_fsd(linear, angular)
-    _, theta, psi = frames.quaternion_to_euler_zyx(frames.normalize_quaternion(orientation))
+    theta, psi = attitude_from_quaternion(orientation)
     eta: Eta = (position[0], position[1], position[2], theta, psi)
     nu: Nu = (linear[0], linear[1], linear[2], angular[1], angular[2])
     return VehicleState(t=t, eta=eta, nu=nu)

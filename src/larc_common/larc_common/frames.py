@@ -12,6 +12,7 @@ that a route's table computes for all its samples at once take ``xp``
 import math
 from typing import Any, NoReturn, TypeAlias
 
+from larc_common import kernels
 from larc_common.lanes import SCALAR
 
 __all__ = [
@@ -54,6 +55,7 @@ _Q_NED_FROM_ENU: Quaternion = (-_SQRT_HALF, -_SQRT_HALF, 0.0, 0.0)
 _Q_FSD_FROM_FLU: Quaternion = (-1.0, 0.0, 0.0, 0.0)
 
 
+@kernels.helper
 def _normalized(x: float, y: float, z: float, w: float, xp: Any = SCALAR) -> Quaternion:
     """
     Return the unit, canonical quaternion; ValueError if non-finite or of zero norm.
@@ -83,6 +85,20 @@ def _refuse_lanes(x: Any, y: Any, z: Any, w: Any, norm: Any, xp: Any) -> NoRetur
     """Raise :func:`_refuse`'s error for the first lane whose norm is refused."""
     refused = (norm < _MIN_QUATERNION_NORM) | (norm >= math.inf) | (norm != norm)
     _refuse(*xp.first(refused, x, y, z, w, norm))
+
+
+@kernels.when_compiled
+def _compiled_refusal() -> None:
+    """Give numba :func:`_refuse_lanes` with a constant message (it formats no values)."""
+    from numba.extending import overload
+
+    # numba compares the signatures, annotations included: neither is annotated.
+    @overload(_refuse_lanes)
+    def refuse(x, y, z, w, norm, xp):  # type: ignore[no-untyped-def]
+        def impl(x, y, z, w, norm, xp):  # type: ignore[no-untyped-def]
+            raise ValueError('cannot normalize quaternion: components must be finite and its '
+                             'norm at least 1e-12 (the compiled kernels name no values)')
+        return impl
 
 
 def _refuse(x: float, y: float, z: float, w: float, norm: float) -> NoReturn:
@@ -120,6 +136,7 @@ def wrap_to_pi(angle: float) -> float:
     return wrapped + 0.0
 
 
+@kernels.helper
 def normalize_quaternion(q: Quaternion, xp: Any = SCALAR) -> Quaternion:
     """
     Return ``q`` as a unit quaternion with canonical sign.
@@ -135,6 +152,7 @@ def normalize_quaternion(q: Quaternion, xp: Any = SCALAR) -> Quaternion:
     return _normalized(q[0], q[1], q[2], q[3], xp)
 
 
+@kernels.helper
 def euler_zyx_to_quaternion(roll: float, pitch: float, yaw: float, xp: Any = SCALAR
                             ) -> Quaternion:
     """
@@ -163,6 +181,7 @@ def euler_zyx_to_quaternion(roll: float, pitch: float, yaw: float, xp: Any = SCA
     )
 
 
+@kernels.helper
 def quaternion_to_euler_zyx(q: Quaternion, xp: Any = SCALAR) -> tuple[float, float, float]:
     """
     Return ``(roll, pitch, yaw)`` [rad] of ``q`` (normalized first).

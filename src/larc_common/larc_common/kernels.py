@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 import contextlib
+import math
 import sys
 from typing import Any, TypeVar
 
@@ -45,6 +46,8 @@ class KernelError(UserError, RuntimeError):
 
 _entries: list[tuple[str, str, Callable[..., Any]]] = []
 _helpers: list[Callable[..., Any]] = []
+_hooks: list[Callable[[], None]] = []  # what teaches numba a module's compiled-only parts
+_hooked: set[int] = set()
 _jitable: set[int] = set()  # ids of the helpers numba knows
 _compiled: dict[int, Any] = {}  # id of an entry's Python function -> its numba dispatcher
 _backend = 'interpreted'
@@ -64,6 +67,19 @@ def entry(fn: F) -> F:
     if _backend == 'compiled':
         return _dispatcher(fn)  # type: ignore[no-any-return]
     return fn
+
+
+def when_compiled(hook: Callable[[], None]) -> Callable[[], None]:
+    """
+    Run ``hook`` once numba is wanted, before any kernel compiles; return it unchanged.
+
+    For what numba must be told in its own terms: an error path's implementation with a
+    constant message (numba formats no values into an exception), an ``overload``.
+    """
+    _hooks.append(hook)
+    if _backend == 'compiled':
+        _run_hook(hook)
+    return hook
 
 
 def backend() -> str:
@@ -107,8 +123,17 @@ def use(name: str) -> str:
             raise KernelError(f'the compiled kernels need numba: {reason}; install it with '
                               f"'pip install {NUMBA_REQUIREMENT}' or use the interpreted "
                               'kernels')
+        from larc_common import cpython_math
+        cpython_math.register()
+        mismatch = cpython_math.check()
+        if mismatch is not None:
+            raise KernelError('the compiled kernels would not give the bits of this Python '
+                              f'({mismatch}); use the interpreted kernels')
         for fn in _helpers:
             _make_jitable(fn)
+        for hook in _hooks:
+            _run_hook(hook)
+    _use_hypot(name)
     for module, attribute, fn in _entries:
         setattr(sys.modules[module], attribute,
                 _dispatcher(fn) if name == 'compiled' else fn)
@@ -129,6 +154,19 @@ def using(name: str) -> Iterator[str]:
 def python_function(kernel: Callable[..., Any]) -> Callable[..., Any]:
     """Return the Python function of ``kernel``, compiled or not (for tests, benchmarks)."""
     return getattr(kernel, 'py_func', kernel)
+
+
+def _use_hypot(name: str) -> None:
+    # The float namespace's hypot: math's for Python, CPython's algorithm for numba.
+    from larc_common import cpython_math, lanes
+    hypot = cpython_math.hypot if name == 'compiled' else math.hypot
+    lanes.SCALAR.hypot = hypot  # type: ignore[attr-defined]
+
+
+def _run_hook(hook: Callable[[], None]) -> None:
+    if id(hook) not in _hooked:
+        hook()
+        _hooked.add(id(hook))
 
 
 def _make_jitable(fn: Callable[..., Any]) -> None:

@@ -21,43 +21,57 @@ from __future__ import annotations
 from collections.abc import Callable
 import math
 import operator
-from types import SimpleNamespace
+from types import ModuleType, SimpleNamespace
 from typing import Any
 
+from larc_common import kernels
 import numpy as np
 
 __all__ = ['LANES', 'SCALAR']
 
 
+@kernels.helper
 def _select(condition: Any, if_true: Any, if_false: Any) -> Any:
     return if_true if condition else if_false
 
 
+@kernels.helper
 def _clip(x: float, low: float, high: float) -> float:
     if low > x:
         return low
     return high if high < x else x
 
 
+@kernels.helper
 def _first(mask: Any, *values: float) -> tuple[float, ...]:
     return values
 
 
+@kernels.helper
 def _each(function: Callable[..., float], *values: float, where: Any = True) -> float:
     return function(*values)
 
 
-SCALAR = SimpleNamespace(
-    sin=math.sin, cos=math.cos, sqrt=math.sqrt, atan=math.atan, atan2=math.atan2,
-    hypot=math.hypot, log=math.log, where=_select, clip=_clip, all=bool, any=bool,
-    first=_first, each=_each, not_=operator.not_, round=round, float=float)
+SCALAR = ModuleType('larc_common.lanes.SCALAR')
 """
 Plain floats: ``math``; ``where(c, a, b)`` is ``a if c else b``; ``all`` and ``any`` are
 ``bool`` (one lane), ``not_`` is ``not``; ``first(mask, *values)`` returns the values (of
 the one lane); ``round`` rounds half to even to an int, ``float`` converts an int;
 ``each(f, *values)`` is ``f(*values)`` (a ``where`` mask is ignored: the one lane is
 computed).
+
+A module object, not a namespace: numba resolves ``xp.sin`` on a module given as a default
+argument, so a compiled kernel can call the functions that take ``xp``
+(:mod:`larc_common.kernels`; there ``hypot`` becomes CPython's algorithm,
+:mod:`larc_common.cpython_math`).
 """
+for _name, _value in {
+        'sin': math.sin, 'cos': math.cos, 'sqrt': math.sqrt, 'atan': math.atan,
+        'atan2': math.atan2, 'hypot': math.hypot, 'log': math.log, 'where': _select,
+        'clip': _clip, 'all': bool, 'any': bool, 'first': _first, 'each': _each,
+        'not_': operator.not_, 'round': round, 'float': float}.items():
+    setattr(SCALAR, _name, _value)
+del _name, _value
 
 
 def _lanewise(function: Callable[..., float]) -> Callable[..., np.ndarray]:

@@ -115,19 +115,30 @@ def test_module_imports_only_stdlib_math() -> None:
     frames.py must stay free of rclpy, message packages and numpy (hot path).
 
     ``larc_common.lanes`` gives its functions their math (``math`` on the hot path, NumPy
-    only for arrays of lanes).
+    only for arrays of lanes); ``larc_common.kernels`` marks them for the compiled kernels,
+    and numba is imported only by the hook that runs once those are asked for.
     """
     assert fr.__file__ is not None
     tree = ast.parse(pathlib.Path(fr.__file__).read_text(encoding='utf-8'))
     imported: set[str] = set()
-    for node in ast.walk(tree):
+    for node in tree.body:
         if isinstance(node, ast.Import):
             imported.update(alias.name.split('.')[0] for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
             assert node.module is not None
-            imported.add(node.module if node.module == 'larc_common.lanes'
-                         else node.module.split('.')[0])
-    assert imported <= {'math', 'typing', '__future__', 'larc_common.lanes'}, imported
+            if node.module == 'larc_common':
+                imported.update(f'larc_common.{alias.name}' for alias in node.names)
+            else:
+                imported.add(node.module if node.module == 'larc_common.lanes'
+                             else node.module.split('.')[0])
+    assert imported <= {'math', 'typing', '__future__', 'larc_common.lanes',
+                        'larc_common.kernels'}, imported
+    hooks = [node for node in tree.body if isinstance(node, ast.FunctionDef)
+             and any(ast.unparse(d) == 'kernels.when_compiled' for d in node.decorator_list)]
+    inner = {node.module for hook in hooks for node in ast.walk(hook)
+             if isinstance(node, ast.ImportFrom)}
+    everywhere = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+    assert inner == {'numba.extending'} and everywhere - inner <= imported | {'larc_common'}
 
 
 # --------------------------------------------------------------------------------------------
