@@ -13,12 +13,13 @@ module calls it by its global name, so one source serves both ways of running it
   it (``numba.extending.register_jitable``).
 
 The interpreted backend is the default: a node at 100 Hz does not need compiled cores and
-does not pay numba's import (0.3 s, 65 MB) and first compilation. Campaigns and the embedded
-runner ask for ``compiled`` (``larc_montecarlo --kernels``). Compiled kernels give the
-interpreted ones' results bit for bit (numba keeps IEEE arithmetic unless asked for fast
-math, and its ``sin``, ``cos``, ``atan2``, ``exp`` and ``sqrt`` are the C library's, as
-CPython's are; ``hypot`` is not, so no kernel calls it), and ``test_kernels.py`` checks it
-on whole flights. Measurements: ``src/larc_common/doc/kernels.md``.
+does not pay numba's import (0.3 s, 65 MB) and first compilation. Campaigns ask for
+``compiled`` (``larc_montecarlo --kernels``), and so can the benchmarks. Compiled kernels
+give the interpreted ones' results bit for bit: numba keeps IEEE arithmetic unless asked for
+fast math, its ``sin``, ``cos``, ``atan2``, ``exp`` and ``sqrt`` are the C library's, as
+CPython's are, and ``hypot`` and ``remainder`` come from :mod:`larc_common.cpython_math`,
+checked against this interpreter's before the compiled backend runs. The tests compare
+whole flights. Measurements: ``src/larc_common/doc/kernels.md``.
 """
 
 from __future__ import annotations
