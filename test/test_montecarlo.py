@@ -10,7 +10,7 @@ from ilc_learner.learning import learn
 from ilc_learner.metrics import trial_metrics
 from ilc_learner.trial import read_trial
 from ilc_learner.update import QFilter
-from larc_bringup import executors, lockstep_runner, montecarlo_cli
+from larc_bringup import executors, montecarlo_cli
 from larc_bringup.executors import campaign_executor, ExecutorError
 from larc_bringup.montecarlo import CampaignSpec, fly_trial_set, run_campaign, summarize
 from larc_common import kernels
@@ -78,17 +78,17 @@ def test_an_unreachable_scheduler_is_refused_in_one_line(monkeypatch) -> None:
 def test_compiled_kernels_fly_the_interpreted_campaigns_numbers(config_dir) -> None:
     pytest.importorskip('numba')
     entries = {}
-    for backend in ('interpreted', 'compiled'):
+    kernel = identification._estimate
+    for backend in ('compiled', 'interpreted'):
         spec = CampaignSpec(config_dir=config_dir, seed=3, iterations=1,
                             controllers=('larc', 'arc', 'rc', 'pid'),
                             window_start=WINDOW_START, kernels=backend)
-        with kernels.using(backend):
-            entries[backend] = _without_wall_time([fly_trial_set(spec, 1)])
-            compiled_for = [getattr(kernel, 'signatures', []) for kernel in (
-                identification._estimate, lockstep_runner._received_attitude)]
-        # The compiled trial ran numba's kernels; the interpreted one the Python functions.
-        assert all(bool(ran) == (backend == 'compiled') for ran in compiled_for), compiled_for
-    assert kernels.backend() == 'interpreted'
+        before = kernels.backend()
+        entries[backend] = _without_wall_time([fly_trial_set(spec, 1)])
+        # The trial set switched its process to the campaign's backend, and kept it.
+        assert before != backend and kernels.backend() == backend
+        kernel = identification._estimate
+        assert (kernel is kernels.python_function(kernel)) == (backend == 'interpreted')
     assert entries['compiled'] == entries['interpreted']
     assert entries['compiled'][0]['failed'] == []
 
@@ -103,9 +103,29 @@ def test_compiled_kernels_without_numba_are_refused_in_one_line(config_dir, tmp_
                                 str(config_dir), '--kernels', 'compiled']) == 1
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and 'Traceback' not in err
-    assert '--kernels compiled needs numba: numba does not import' in err
-    assert "'numba==0.68.1' or pass --kernels interpreted" in err
+    assert err.startswith('montecarlo: the compiled kernels need numba: numba does not import')
+    assert "'pip install numba==0.68.1' or use the interpreted kernels" in err
+    assert '--kernels interpreted' in err
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_auto_kernels_fall_back_to_interpreted_and_say_why(config_dir, tmp_path, capsys,
+                                                           monkeypatch) -> None:
+    monkeypatch.setattr(kernels, '_prepared', False)  # as in a new process
+    monkeypatch.setattr('larc_common.cpython_math.check',
+                        lambda: 'compiled hypot of 2 gives 1.0 for [0.6, 0.8], this Python 1.0')
+    out = tmp_path / 'mc'
+    assert montecarlo_cli.main(['--trials', '1', '--out', str(out), '--config-dir',
+                                str(config_dir), '--controllers', 'arc', '--quiet',
+                                '--window-start', str(WINDOW_START)]) == 0
+    first = capsys.readouterr().err.splitlines()[0]
+    assert first.endswith('interpreted kernels (the compiled kernels would not give the bits '
+                          'of this Python (compiled hypot of 2 gives 1.0 for [0.6, 0.8], this '
+                          "Python 1.0); use the interpreted kernels (kernels.use('interpreted'), "
+                          'larc_montecarlo --kernels interpreted))'), first
+    assert json.loads((out / 'montecarlo.json').read_text())['settings']['kernels'] == \
+        'interpreted'
 
 
 def _digest(directory: Path) -> dict[str, str]:

@@ -300,7 +300,8 @@ class Plant:
         if not (isfinite(tau1) and isfinite(tau2) and isfinite(tau3)):
             raise ValueError(f'non-finite wrench command {(tau1, tau2, tau3)!r}')
         pending = self._pending
-        given = (tau1, tau2, tau3)
+        # Floats: numba would compile integers as such, and the step's values are floats.
+        given = (float(tau1), float(tau2), float(tau3))
         acting = pending[0] if pending else given
         dt = self.dt
         t = self._t0 + self._steps * dt

@@ -241,12 +241,9 @@ def fly_trial_set(spec: CampaignSpec, index: int) -> dict[str, Any]:
     "mae", "mse"}``), ``failed`` (``{"controller", "reason"}``, LARC's with its ``k``) and
     the wall time ``wall_s``.
     """
-    # In this worker, whichever executor started it; the worker's backend again after.
-    with kernels.using(spec.kernels):
-        return _fly_trial_set(spec, index)
-
-
-def _fly_trial_set(spec: CampaignSpec, index: int) -> dict[str, Any]:
+    # In this worker, whichever executor started it. The worker keeps the backend: a
+    # campaign's trials share it, and a process runs one backend at a time.
+    kernels.use(spec.kernels)
     start = time.perf_counter()
     draw = draw_trial(spec.seed, index, base_scenario(spec.config_dir), spec.ranges)
     results: dict[str, Any] = {}

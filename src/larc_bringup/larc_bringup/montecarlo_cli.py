@@ -91,19 +91,21 @@ def _trial_line(entry: dict[str, Any]) -> str:
             + ' ({wall_s:.1f} s)'.format(**entry))
 
 
-def _kernels(requested: str) -> tuple[str, str | None]:
-    """Return the backend for ``--kernels`` and, if it cannot be had, why not."""
-    missing = kernels.available()
+def _kernels(requested: str) -> tuple[str, str]:
+    """
+    Switch this process to ``--kernels``; return the backend and how the run names it.
+
+    ``auto`` falls back to the interpreted kernels, saying why; ``compiled`` raises
+    KernelError instead. Workers forked from here start on the same backend.
+    """
     if requested == 'auto':
-        return ('interpreted' if missing else 'compiled'), None
-    return requested, missing if requested == 'compiled' else None
-
-
-def _describe_kernels(backend: str) -> str:
-    if backend == 'compiled':
-        return 'compiled kernels (numba)'
-    missing = kernels.available()
-    return 'interpreted kernels' + ('' if missing is None else f' ({missing})')
+        try:
+            kernels.use('compiled')
+        except kernels.KernelError as exc:
+            return kernels.use('interpreted'), f'interpreted kernels ({exc})'
+        return 'compiled', 'compiled kernels (numba)'
+    backend = kernels.use(requested)
+    return backend, f'{backend} kernels' + (' (numba)' if backend == 'compiled' else '')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -129,7 +131,11 @@ def main(argv: list[str] | None = None) -> int:
     if not chosen or set(chosen) - set(CONTROLLERS):
         parser.error(f'--controllers takes larc, arc, rc, pid; got {args.controllers!r}')
     out: Path = args.out
-    backend, why = _kernels(args.kernels)
+    try:
+        backend, described = _kernels(args.kernels)
+    except kernels.KernelError as exc:
+        print(f'montecarlo: {exc}', file=sys.stderr)
+        return 1
     spec = CampaignSpec(config_dir=args.config_dir.resolve(), seed=args.seed,
                         iterations=args.iterations, controllers=chosen,
                         window_start=args.window_start, gain=args.gain, lead=args.lead,
@@ -137,10 +143,6 @@ def main(argv: list[str] | None = None) -> int:
                         latency_known=args.latency_known, kernels=backend)
     start = time.perf_counter()
     try:
-        if why is not None:
-            raise kernels.KernelError(f'--kernels compiled needs numba: {why}; install '
-                                      f"'{kernels.NUMBA_REQUIREMENT}' or pass --kernels "
-                                      'interpreted')
         check_output_directory(out, overwrite=True)
         for name in (*OUTPUTS, LOG_NAME) + ((BAGS,) if args.bags else ()):
             if (out / name).exists() and not args.force:
@@ -154,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
             out.mkdir(parents=True, exist_ok=True)  # once the executor is up
             log = (out / LOG_NAME).open('w', encoding='utf-8')
             print(f'montecarlo: {args.trials} trials of a {duration:.0f} s route on {where}, '
-                  f'{_describe_kernels(backend)}', file=sys.stderr, flush=True)
+                  f'{described}', file=sys.stderr, flush=True)
             progress = CampaignProgress(sys.stderr, log) if not args.quiet else None
             failed = 0
 

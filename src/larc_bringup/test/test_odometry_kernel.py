@@ -5,7 +5,7 @@ import random
 
 from larc_bringup import lockstep_runner
 from larc_common import conversions as cv
-from larc_common import frames, kernels
+from larc_common import cpython_math, frames, kernels
 from larc_common.lanes import SCALAR
 from larc_common.state import VehicleState
 import pytest
@@ -37,11 +37,10 @@ def test_the_compiled_round_trip_gives_the_interpreted_bits(restore_backend) -> 
     kernels.use('compiled')
     kernel = lockstep_runner._received_attitude
     assert kernel is not kernels.python_function(kernel)
-    assert SCALAR.hypot is not math.hypot  # CPython's algorithm, compiled
+    # SCALAR's hypot is math.hypot in Python and CPython's algorithm compiled.
+    assert SCALAR.hypot is cpython_math.hypot
     compiled = [tuple(v.hex() for v in kernel(*a)) for a in angles]
     assert compiled == interpreted
-    kernels.use('interpreted')
-    assert SCALAR.hypot is math.hypot
 
 
 def test_the_round_trip_is_what_a_node_reads_from_the_odometry_message() -> None:
@@ -64,9 +63,11 @@ def test_the_round_trip_is_what_a_node_reads_from_the_odometry_message() -> None
 
 def test_compiled_kernels_are_refused_where_they_would_change_a_bit(monkeypatch) -> None:
     pytest.importorskip('numba')
-    from larc_common import cpython_math
+    monkeypatch.setattr(kernels, '_prepared', False)  # as in a new process
     monkeypatch.setattr(cpython_math, 'check', lambda: 'compiled hypot of 2 gives 1.0 ...')
     with pytest.raises(kernels.KernelError, match=r'would not give the bits of this Python '
                                                   r'\(compiled hypot of 2 .*interpreted'):
         kernels.use('compiled')
-    assert kernels.backend() == 'interpreted' and SCALAR.hypot is math.hypot
+    assert kernels.backend() == 'interpreted'
+    kernel = lockstep_runner._received_attitude
+    assert kernel is kernels.python_function(kernel)

@@ -19,15 +19,17 @@ give the interpreted ones' results bit for bit: numba keeps IEEE arithmetic unle
 fast math, its ``sin``, ``cos``, ``atan2``, ``exp`` and ``sqrt`` are the C library's, as
 CPython's are, and ``hypot`` and ``remainder`` come from :mod:`larc_common.cpython_math`,
 checked against this interpreter's before the compiled backend runs. The tests compare
-whole flights. Measurements: ``src/larc_common/doc/kernels.md``.
+whole flights. Compiled, a math domain error gives NaN where Python raises; the callers keep
+non-finite values out. Measurements: ``src/larc_common/doc/kernels.md``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 import contextlib
-import math
+import os
 import sys
+import threading
 from typing import Any, TypeVar
 
 from larc_common.errors import UserError
@@ -52,6 +54,8 @@ _hooked: set[int] = set()
 _jitable: set[int] = set()  # ids of the helpers numba knows
 _compiled: dict[int, Any] = {}  # id of an entry's Python function -> its numba dispatcher
 _backend = 'interpreted'
+_prepared = False  # numba knows the helpers, hooks and CPython's math, checked
+_lock = threading.Lock()
 
 
 def helper(fn: F) -> F:
@@ -90,6 +94,9 @@ def backend() -> str:
 
 def available() -> str | None:
     """Return None when numba imports, else why not (one line)."""
+    if 'numba' not in sys.modules:
+        # Intel SVML's sin and cos are not the C library's; numba enables it where found.
+        os.environ['NUMBA_DISABLE_INTEL_SVML'] = '1'
     try:
         import numba  # noqa: F401
     except Exception as exc:  # an ImportError, or a broken llvmlite
@@ -101,13 +108,17 @@ def use(name: str) -> str:
     """
     Run every kernel with backend ``name`` from now on; return the backend now in use.
 
-    ``auto`` is ``compiled`` when numba imports and ``interpreted`` otherwise. Switching
-    between flights is safe; inside one it would mix backends, whose values are the same.
+    ``auto`` is ``compiled`` when numba imports and ``interpreted`` otherwise. Asking for the
+    backend in use costs nothing; the first switch to ``compiled`` in a process teaches numba
+    the helpers and checks CPython's math (:func:`larc_common.cpython_math.check`), about
+    2 s. Switching between flights is safe; inside one it would mix backends, whose values
+    are the same. Thread-safe, but process-wide: a process runs one backend at a time.
 
     Raises
     ------
     KernelError
-        For ``compiled`` without a working numba, with the way to install it.
+        For ``compiled`` without a working numba (with the way to install it), with a numba
+        that would not give this Python's bits, or one that fails to compile them.
     ValueError
         For a name that is not a backend.
 
@@ -118,28 +129,55 @@ def use(name: str) -> str:
     if name not in BACKENDS:
         choices = ', '.join(BACKENDS)
         raise ValueError(f'unknown kernel backend {name!r}: use one of {choices} or auto')
-    if name == 'compiled':
-        reason = available()
-        if reason is not None:
-            raise KernelError(f'the compiled kernels need numba: {reason}; install it with '
-                              f"'pip install {NUMBA_REQUIREMENT}' or use the interpreted "
-                              'kernels')
-        from larc_common import cpython_math
+    with _lock:
+        if name == _backend:
+            return name
+        if name == 'compiled':
+            _prepare_compiled()
+        for module, attribute, fn in _entries:
+            setattr(sys.modules[module], attribute,
+                    _dispatcher(fn) if name == 'compiled' else fn)
+        _backend = name
+    return name
+
+
+_FALLBACK = ("use the interpreted kernels (kernels.use('interpreted'), larc_montecarlo "
+             '--kernels interpreted)')
+
+
+def _prepare_compiled() -> None:
+    """Teach numba the helpers, the hooks and CPython's math, once a process; check them."""
+    global _prepared
+    reason = available()
+    if reason is not None:
+        raise KernelError(f'the compiled kernels need numba: {reason}; install it with '
+                          f"'pip install {NUMBA_REQUIREMENT}' or {_FALLBACK}")
+    if _prepared:
+        return
+    from larc_common import cpython_math
+    try:
+        import numba
+        if getattr(numba.config, 'USING_SVML', False):
+            raise KernelError('numba uses Intel SVML here, whose sin and cos are not the C '
+                              "library's: set NUMBA_DISABLE_INTEL_SVML=1 before numba is "
+                              f'imported, or {_FALLBACK}')
         cpython_math.register()
         mismatch = cpython_math.check()
-        if mismatch is not None:
-            raise KernelError('the compiled kernels would not give the bits of this Python '
-                              f'({mismatch}); use the interpreted kernels')
-        for fn in _helpers:
-            _make_jitable(fn)
-        for hook in _hooks:
-            _run_hook(hook)
-    _use_hypot(name)
-    for module, attribute, fn in _entries:
-        setattr(sys.modules[module], attribute,
-                _dispatcher(fn) if name == 'compiled' else fn)
-    _backend = name
-    return name
+        if mismatch is None:
+            for fn in _helpers:
+                _make_jitable(fn)
+            for hook in _hooks:
+                _run_hook(hook)
+    except KernelError:
+        raise
+    except Exception as exc:  # numba's own errors: an untested release, a broken install
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else ''
+        raise KernelError(f'numba failed to prepare the compiled kernels '
+                          f'({type(exc).__name__}: {first}); {_FALLBACK}') from exc
+    if mismatch is not None:
+        raise KernelError('the compiled kernels would not give the bits of this Python '
+                          f'({mismatch}); {_FALLBACK}')
+    _prepared = True
 
 
 @contextlib.contextmanager
@@ -155,13 +193,6 @@ def using(name: str) -> Iterator[str]:
 def python_function(kernel: Callable[..., Any]) -> Callable[..., Any]:
     """Return the Python function of ``kernel``, compiled or not (for tests, benchmarks)."""
     return getattr(kernel, 'py_func', kernel)
-
-
-def _use_hypot(name: str) -> None:
-    # The float namespace's hypot: math's for Python, CPython's algorithm for numba.
-    from larc_common import cpython_math, lanes
-    hypot = cpython_math.hypot if name == 'compiled' else math.hypot
-    lanes.SCALAR.hypot = hypot  # type: ignore[attr-defined]
 
 
 def _run_hook(hook: Callable[[], None]) -> None:

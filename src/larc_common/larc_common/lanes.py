@@ -24,7 +24,7 @@ import operator
 from types import ModuleType, SimpleNamespace
 from typing import Any
 
-from larc_common import kernels
+from larc_common import cpython_math, kernels
 import numpy as np
 
 __all__ = ['LANES', 'SCALAR']
@@ -62,12 +62,12 @@ computed).
 
 A module object, not a namespace: numba resolves ``xp.sin`` on a module given as a default
 argument, so a compiled kernel can call the functions that take ``xp``
-(:mod:`larc_common.kernels`; there ``hypot`` becomes CPython's algorithm,
-:mod:`larc_common.cpython_math`).
+(:mod:`larc_common.kernels`). Its ``hypot`` is :func:`larc_common.cpython_math.hypot`:
+``math.hypot`` in Python, CPython's algorithm compiled.
 """
 for _name, _value in {
         'sin': math.sin, 'cos': math.cos, 'sqrt': math.sqrt, 'atan': math.atan,
-        'atan2': math.atan2, 'hypot': math.hypot, 'log': math.log, 'where': _select,
+        'atan2': math.atan2, 'hypot': cpython_math.hypot, 'log': math.log, 'where': _select,
         'clip': _clip, 'all': bool, 'any': bool, 'first': _first, 'each': _each,
         'not_': operator.not_, 'round': round, 'float': float}.items():
     setattr(SCALAR, _name, _value)

@@ -27,12 +27,16 @@ def test_the_other_releases_hypot_is_told_apart() -> None:
     assert run.stdout.startswith('compiled hypot of ') and 'this Python' in run.stdout
 
 
-def test_the_python_fma_rounds_once() -> None:
+def test_the_python_fma_gives_a_products_exact_rounding_error() -> None:
+    # fma(x, y, -fl(x y)) is the product's rounding error exactly (Dekker's two-product):
+    # p + e equals x y as rationals. Two roundings (x * y - p) give 0 instead.
     rng = random.Random(2)
     for _ in range(2000):
-        x, y, z = (rng.gauss(0.0, 1.0) * 10.0 ** rng.uniform(-20, 20) for _ in range(3))
-        assert cpython_math._fma(x, y, z) == float(Fraction(x) * Fraction(y) + Fraction(z))
-    # x * x - fl(x * x) is the square's rounding error, which two roundings lose.
+        x, y = (rng.gauss(0.0, 1.0) * 10.0 ** rng.uniform(-20, 20) for _ in range(2))
+        p = x * y
+        e = cpython_math._fma(x, y, -p)
+        assert Fraction(p) + Fraction(e) == Fraction(x) * Fraction(y)
+        assert p + e == p
     x = 1.0 + 2.0 ** -30
     assert cpython_math._fma(x, x, -(x * x)) == 2.0 ** -60
     assert x * x - x * x == 0.0

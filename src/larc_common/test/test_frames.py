@@ -120,8 +120,13 @@ def test_module_imports_only_stdlib_math() -> None:
     """
     assert fr.__file__ is not None
     tree = ast.parse(pathlib.Path(fr.__file__).read_text(encoding='utf-8'))
+    hooks = [node for node in tree.body if isinstance(node, ast.FunctionDef)
+             and any(ast.unparse(d) == 'kernels.when_compiled' for d in node.decorator_list)]
+    in_hooks = {id(node) for hook in hooks for node in ast.walk(hook)}
     imported: set[str] = set()
-    for node in tree.body:
+    for node in ast.walk(tree):
+        if id(node) in in_hooks:
+            continue
         if isinstance(node, ast.Import):
             imported.update(alias.name.split('.')[0] for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -133,12 +138,9 @@ def test_module_imports_only_stdlib_math() -> None:
                              else node.module.split('.')[0])
     assert imported <= {'math', 'typing', '__future__', 'larc_common.lanes',
                         'larc_common.kernels'}, imported
-    hooks = [node for node in tree.body if isinstance(node, ast.FunctionDef)
-             and any(ast.unparse(d) == 'kernels.when_compiled' for d in node.decorator_list)]
-    inner = {node.module for hook in hooks for node in ast.walk(hook)
-             if isinstance(node, ast.ImportFrom)}
-    everywhere = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
-    assert inner == {'numba.extending'} and everywhere - inner <= imported | {'larc_common'}
+    hooked = {node.module for hook in hooks for node in ast.walk(hook)
+              if isinstance(node, ast.ImportFrom)}
+    assert hooked == {'numba.extending'}
 
 
 # --------------------------------------------------------------------------------------------

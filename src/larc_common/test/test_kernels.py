@@ -2,6 +2,7 @@
 
 import math
 import random
+import struct
 import subprocess
 import sys
 
@@ -68,9 +69,38 @@ def test_auto_picks_compiled_when_numba_imports(restore_backend, monkeypatch) ->
 def test_compiled_without_numba_is_refused_with_the_fix(monkeypatch) -> None:
     monkeypatch.setattr(kernels, 'available', lambda: 'numba does not import (ImportError: x)')
     with pytest.raises(kernels.KernelError, match=r'need numba: .*ImportError: x.*pip install '
-                                                  r'numba==0\.68\.1.*interpreted'):
+                                                  r'numba==0\.68\.1.*--kernels interpreted'):
         kernels.use('compiled')
     assert kernels.backend() == 'interpreted' and _toy_kernel is _TOY
+
+
+def test_asking_for_the_backend_in_use_costs_nothing(restore_backend, monkeypatch) -> None:
+    pytest.importorskip('numba')
+    kernels.use('compiled')
+    # Once prepared, a process does not check CPython's math again, and the same backend
+    # again changes nothing.
+    monkeypatch.setattr(kernels, '_prepare_compiled', lambda: pytest.fail('prepared again'))
+    assert kernels.use('compiled') == 'compiled'
+    monkeypatch.undo()
+    kernels.use('interpreted')
+    monkeypatch.setattr('larc_common.cpython_math.check', lambda: pytest.fail('checked again'))
+    assert kernels.use('compiled') == 'compiled'
+
+
+def test_numba_failing_to_prepare_the_kernels_is_a_one_line_refusal(monkeypatch) -> None:
+    pytest.importorskip('numba')
+    from numba.core.errors import TypingError
+
+    def broken() -> None:
+        raise TypingError('Failed in nopython mode pipeline\nmany lines')
+    monkeypatch.setattr(kernels, '_prepared', False)
+    monkeypatch.setattr('larc_common.cpython_math.check', broken)
+    with pytest.raises(kernels.KernelError) as error:
+        kernels.use('compiled')
+    assert str(error.value).startswith('numba failed to prepare the compiled kernels '
+                                       '(TypingError: Failed in nopython mode pipeline); ')
+    assert '\n' not in str(error.value)
+    assert kernels.backend() == 'interpreted'
 
 
 def test_an_unknown_backend_is_refused() -> None:
@@ -80,7 +110,8 @@ def test_an_unknown_backend_is_refused() -> None:
 
 
 def _bits(value: float | bool) -> str:
-    return repr(value) if isinstance(value, bool) else float(value).hex()
+    # The IEEE bit pattern: float.hex() would print every NaN alike, whatever its sign.
+    return repr(value) if isinstance(value, bool) else struct.pack('<d', value).hex()
 
 
 def test_the_cores_do_not_import_numba_until_compiled_kernels_are_asked_for() -> None:
