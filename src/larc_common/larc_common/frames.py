@@ -13,7 +13,7 @@ import math
 from typing import Any, NoReturn, TypeAlias
 
 from larc_common import kernels
-from larc_common.lanes import SCALAR
+from larc_common.lanes import SCALAR, wrap_to_pi
 
 __all__ = [
     'Q_ENU_FROM_NED',
@@ -124,16 +124,6 @@ def _mul(a: Quaternion, b: Quaternion) -> Quaternion:
         aw * bz + ax * by - ay * bx + az * bw,
         aw * bw - ax * bx - ay * by - az * bz,
     )
-
-
-def wrap_to_pi(angle: float) -> float:
-    """Return ``angle`` [rad] wrapped exactly to ``(-pi, pi]``; NaN if it is not finite."""
-    if not math.isfinite(angle):
-        return math.nan
-    wrapped = math.remainder(angle, _TWO_PI)
-    if wrapped <= -math.pi:
-        return math.pi
-    return wrapped + 0.0
 
 
 @kernels.helper

@@ -36,6 +36,7 @@ def eta_rate(cos_theta: float, sin_theta: float, cos_psi: float, sin_psi: float,
             r / cos_theta)
 
 
+@kernels.helper
 def frame_from_ned_rows(theta: float, psi: float, xp: Any = SCALAR
                         ) -> tuple[Vector3, Vector3, Vector3]:
     """
@@ -50,6 +51,7 @@ def frame_from_ned_rows(theta: float, psi: float, xp: Any = SCALAR
     return ((cp * ct, sp * ct, -st), (-sp, cp, 0.0), (cp * st, sp * st, ct))
 
 
+@kernels.helper
 def angular_velocity_in_frame(theta: float, theta_rate: float, psi_rate: float) -> Vector3:
     """
     Return the frame's angular velocity in its own axes [rad/s] for Euler rates [rad/s].

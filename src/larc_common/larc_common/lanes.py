@@ -27,7 +27,25 @@ from typing import Any
 from larc_common import cpython_math, kernels
 import numpy as np
 
-__all__ = ['LANES', 'SCALAR']
+__all__ = ['LANES', 'SCALAR', 'wrap_to_pi']
+
+_TWO_PI = 2.0 * math.pi
+
+
+@kernels.helper
+def wrap_to_pi(angle: float) -> float:
+    """Return ``angle`` [rad] wrapped exactly to ``(-pi, pi]``; NaN if it is not finite."""
+    if not math.isfinite(angle):
+        return math.nan
+    wrapped = cpython_math.remainder(angle, _TWO_PI)
+    if wrapped <= -math.pi:
+        return math.pi
+    return wrapped + 0.0
+
+
+@kernels.helper
+def _wrap(angle: float, where: Any = True) -> float:
+    return wrap_to_pi(angle)
 
 
 @kernels.helper
@@ -58,7 +76,7 @@ Plain floats: ``math``; ``where(c, a, b)`` is ``a if c else b``; ``all`` and ``a
 ``bool`` (one lane), ``not_`` is ``not``; ``first(mask, *values)`` returns the values (of
 the one lane); ``round`` rounds half to even to an int, ``float`` converts an int;
 ``each(f, *values)`` is ``f(*values)`` (a ``where`` mask is ignored: the one lane is
-computed).
+computed); ``wrap(angle, where)`` is :func:`wrap_to_pi` (``where`` ignored alike).
 
 A module object, not a namespace: numba resolves ``xp.sin`` on a module given as a default
 argument, so a compiled kernel can call the functions that take ``xp``
@@ -69,7 +87,7 @@ for _name, _value in {
         'sin': math.sin, 'cos': math.cos, 'sqrt': math.sqrt, 'atan': math.atan,
         'atan2': math.atan2, 'hypot': cpython_math.hypot, 'log': math.log, 'where': _select,
         'clip': _clip, 'all': bool, 'any': bool, 'first': _first, 'each': _each,
-        'not_': operator.not_, 'round': round, 'float': float}.items():
+        'not_': operator.not_, 'round': round, 'float': float, 'wrap': _wrap}.items():
     setattr(SCALAR, _name, _value)
 del _name, _value
 
@@ -120,12 +138,16 @@ def _float_lanes(values: Any) -> np.ndarray:
     return np.asarray(values, dtype=float)
 
 
+def _wrap_lanes(angle: Any, where: Any = True) -> np.ndarray:
+    return _each_lane(wrap_to_pi, angle, where=where)
+
+
 LANES = SimpleNamespace(
     sin=np.sin, cos=np.cos, sqrt=np.sqrt, atan=_lanewise(math.atan),
     atan2=_lanewise(math.atan2), hypot=_lanewise(math.hypot), log=_lanewise(math.log),
     where=np.where, clip=np.clip,
     all=_all_lanes, any=_any_lane, first=_first_lane, each=_each_lane, not_=np.logical_not,
-    round=_round_lanes, float=_float_lanes)
+    round=_round_lanes, float=_float_lanes, wrap=_wrap_lanes)
 """
 NumPy arrays of lanes, each lane bit for bit what :data:`SCALAR` gives on it;
 ``first(mask, *values)`` returns the values of the first lane where ``mask`` holds, as

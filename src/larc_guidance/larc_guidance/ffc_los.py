@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import math
 from typing import Any
 
+from larc_common import kernels
 from larc_common.frames import Vector3, wrap_to_pi
 from larc_common.kinematics import angular_velocity_in_frame, eta_rate, frame_from_ned_rows
 from larc_common.lanes import SCALAR
@@ -126,18 +127,21 @@ def serret_frenet_error(position: Vector3, reference: ReferenceSample,
                           position, reference.position)
 
 
+@kernels.helper
 def _rotate_offset(rows: tuple[Vector3, Vector3, Vector3], position: Vector3,
                    origin: Vector3) -> Vector3:
     return _rotate(rows, position[0] - origin[0], position[1] - origin[1],
                    position[2] - origin[2])
 
 
+@kernels.helper
 def _rotate(rows: tuple[Vector3, Vector3, Vector3], x: float, y: float, z: float) -> Vector3:
     r0, r1, r2 = rows
     return (r0[0] * x + r0[1] * y + r0[2] * z, r1[0] * x + r1[1] * y + r1[2] * z,
             r2[0] * x + r2[1] * y + r2[2] * z)
 
 
+@kernels.helper
 def path_frame_velocity(eta: tuple[float, ...], nu: tuple[float, ...],
                         rows: tuple[Vector3, Vector3, Vector3], xp: Any = SCALAR) -> Vector3:
     """Return the vehicle's velocity ``R_I^F p'`` in the path frame [m/s] (eq. (1))."""
@@ -147,7 +151,8 @@ def path_frame_velocity(eta: tuple[float, ...], nu: tuple[float, ...],
     return _rotate(rows, x_dot, y_dot, z_dot)
 
 
-def _direction_errors(d: Vector3, eta: tuple[float, ...], reference: ReferenceSample,
+@kernels.helper
+def _direction_errors(d: Vector3, eta: tuple[float, ...], theta_d: float, psi_d: float,
                       min_course_speed: float, xp: Any = SCALAR) -> tuple[float, float]:
     moving = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= min_course_speed * min_course_speed
     course = xp.atan2(-d[2], xp.hypot(d[0], d[1])), xp.atan2(d[1], d[0])
@@ -156,8 +161,7 @@ def _direction_errors(d: Vector3, eta: tuple[float, ...], reference: ReferenceSa
     # Slow (lanes of it): the pitch and heading errors stand in, wrapped lane by lane in the
     # slow lanes only.
     still = xp.not_(moving)
-    slow = (xp.each(wrap_to_pi, eta[3] - reference.theta_d, where=still),
-            xp.each(wrap_to_pi, eta[4] - reference.psi_d, where=still))
+    slow = (xp.wrap(eta[3] - theta_d, still), xp.wrap(eta[4] - psi_d, still))
     if not xp.any(moving):
         return slow
     return xp.where(moving, course[0], slow[0]), xp.where(moving, course[1], slow[1])
@@ -174,8 +178,66 @@ def attitude_errors(eta: tuple[float, ...], nu: tuple[float, ...], reference: Re
     arrays of lanes (:mod:`larc_common.lanes`).
     """
     rows = frame_from_ned_rows(reference.theta_d, reference.psi_d, xp)
-    return _direction_errors(path_frame_velocity(eta, nu, rows, xp), eta, reference,
-                             min_course_speed, xp)
+    return _direction_errors(path_frame_velocity(eta, nu, rows, xp), eta, reference.theta_d,
+                             reference.psi_d, min_course_speed, xp)
+
+
+Law = tuple[float, float, float, float, float, float, float, float, float, float, float,
+            float]
+"""FFC-LOS's gains as :func:`_ffc_los` takes them (:meth:`FfcLosGuidance._law_of`)."""
+
+
+@kernels.entry
+def _ffc_los(law: Law, eta: tuple[float, ...], nu: tuple[float, ...], position: Vector3,
+             theta_d: float, psi_d: float, theta_d_rate: float, psi_d_rate: float,
+             speed: float, eta_ilc: Vector3, eta_ilc_rate: Vector3
+             ) -> tuple[float, float, float, Vector3, float, float, float, float]:
+    """
+    Return FFC-LOS's unfiltered ``(u_d, q_d, r_d)`` and errors for one step (a kernel).
+
+    ``eta``, ``nu``: the odometry; ``position`` to ``speed``: the reference; ``eta_ilc`` and
+    its rate: the feedforward. Returns the command, the raw path error, ``theta_e``,
+    ``psi_e``, ``theta_los`` and ``psi_los``.
+    """
+    (min_course_speed, dy, dz, k_x, k_y, k_z, k_theta, k_psi, u_lo, u_hi, q_hi,
+     r_hi) = law
+    x, y, z, theta, _ = eta
+    rows = frame_from_ned_rows(theta_d, psi_d)
+    raw = _rotate_offset(rows, (x, y, z), position)
+    ex, ey, ez = raw[0] + eta_ilc[0], raw[1] + eta_ilc[1], raw[2] + eta_ilc[2]
+
+    d = path_frame_velocity(eta, nu, rows)
+    theta_rel, psi_rel = _direction_errors(d, eta, theta_d, psi_d, min_course_speed)
+
+    # Error kinematics (eq. (6)) with the path frame's angular velocity omega_F in its
+    # own axes: e' = R_I^F p' - (U_d, 0, 0) - omega_F x e.
+    wx, wy, wz = angular_velocity_in_frame(theta_d, theta_d_rate, psi_d_rate)
+    # The adjusted error also moves with the feedforward (an offline-filtered signal).
+    ey_dot = d[1] - (wz * ex - wx * ez) + eta_ilc_rate[1]
+    ez_dot = d[2] - (wx * ey - wy * ex) + eta_ilc_rate[2]
+
+    psi_los = math.atan(-ey / dy)
+    theta_los = math.atan(ez / dz)
+    psi_los_rate = -dy * ey_dot / (dy * dy + ey * ey)
+    theta_los_rate = dz * ez_dot / (dz * dz + ez * ez)
+    psi_tilde = wrap_to_pi(psi_rel - psi_los)
+    theta_tilde = theta_rel - theta_los
+
+    u_cmd = (speed - k_x * ex) / (math.cos(psi_los) * math.cos(theta_los))
+    q_cmd = theta_d_rate + theta_los_rate - k_theta * theta_tilde + k_z * ez
+    r_cmd = math.cos(theta) * (psi_d_rate + psi_los_rate - k_psi * psi_tilde - k_y * ey)
+    # min(max(c, lo), hi) per channel, written out: the same values without the six
+    # builtin calls.
+    u_d = u_lo if u_lo > u_cmd else u_cmd
+    q_d = -q_hi if -q_hi > q_cmd else q_cmd
+    r_d = -r_hi if -r_hi > r_cmd else r_cmd
+    if u_hi < u_d:
+        u_d = u_hi
+    if q_hi < q_d:
+        q_d = q_hi
+    if r_hi < r_d:
+        r_d = r_hi
+    return u_d, q_d, r_d, raw, theta_rel, psi_rel, theta_los, psi_los
 
 
 class _CommandFilter:
@@ -230,6 +292,22 @@ class FfcLosGuidance:
         self._filters = tuple(_CommandFilter(gains.filter_frequency) for _ in range(3))
         self._last_t = math.nan
 
+    @property
+    def gains(self) -> GuidanceGains:
+        """Return the gains and limits in force."""
+        return self._gains
+
+    @gains.setter
+    def gains(self, gains: GuidanceGains) -> None:
+        self._gains = gains
+        self._law = self._law_of(gains)
+
+    @staticmethod
+    def _law_of(g: GuidanceGains) -> Law:
+        return (float(g.min_course_speed), float(g.lookahead_y), float(g.lookahead_z),
+                float(g.k_x), float(g.k_y), float(g.k_z), float(g.k_theta), float(g.k_psi),
+                float(g.u_min), float(g.u_max), float(g.q_max), float(g.r_max))
+
     def reset(self) -> None:
         """Forget the command filter state (a new trial)."""
         for f in self._filters:
@@ -243,53 +321,16 @@ class FfcLosGuidance:
 
         The output's setpoint fields hold the raw command and zero rates.
         """
-        g = self.gains
-        x, y, z, theta, _ = state.eta
         if self.profile is None:
             eta_ilc = eta_ilc_rate = (0.0, 0.0, 0.0)
         else:
             # The feedforward lives on the trial timebase, which the reference carries.
             eta_ilc = self.profile.offset_at(reference.t)
             eta_ilc_rate = self.profile.rate_at(reference.t)
-        rows = frame_from_ned_rows(reference.theta_d, reference.psi_d)
-        raw = _rotate_offset(rows, (x, y, z), reference.position)
-        ex, ey, ez = raw[0] + eta_ilc[0], raw[1] + eta_ilc[1], raw[2] + eta_ilc[2]
-
-        d = path_frame_velocity(state.eta, state.nu, rows)
-        theta_rel, psi_rel = _direction_errors(d, state.eta, reference, g.min_course_speed)
-
-        # Error kinematics (eq. (6)) with the path frame's angular velocity omega_F in its
-        # own axes: e' = R_I^F p' - (U_d, 0, 0) - omega_F x e.
-        wx, wy, wz = angular_velocity_in_frame(reference.theta_d, reference.theta_d_rate,
-                                               reference.psi_d_rate)
-        # The adjusted error also moves with the feedforward (an offline-filtered signal).
-        ey_dot = d[1] - (wz * ex - wx * ez) + eta_ilc_rate[1]
-        ez_dot = d[2] - (wx * ey - wy * ex) + eta_ilc_rate[2]
-
-        dy, dz = g.lookahead_y, g.lookahead_z
-        psi_los = math.atan(-ey / dy)
-        theta_los = math.atan(ez / dz)
-        psi_los_rate = -dy * ey_dot / (dy * dy + ey * ey)
-        theta_los_rate = dz * ez_dot / (dz * dz + ez * ez)
-        psi_tilde = wrap_to_pi(psi_rel - psi_los)
-        theta_tilde = theta_rel - theta_los
-
-        u_cmd = (reference.speed - g.k_x * ex) / (math.cos(psi_los) * math.cos(theta_los))
-        q_cmd = reference.theta_d_rate + theta_los_rate - g.k_theta * theta_tilde + g.k_z * ez
-        r_cmd = math.cos(theta) * (reference.psi_d_rate + psi_los_rate - g.k_psi * psi_tilde
-                                   - g.k_y * ey)
-        # min(max(c, lo), hi) per channel, written out: the same values without the six
-        # builtin calls.
-        u_lo, u_hi, q_hi, r_hi = g.u_min, g.u_max, g.q_max, g.r_max
-        u_d = u_lo if u_lo > u_cmd else u_cmd
-        q_d = -q_hi if -q_hi > q_cmd else q_cmd
-        r_d = -r_hi if -r_hi > r_cmd else r_cmd
-        if u_hi < u_d:
-            u_d = u_hi
-        if q_hi < q_d:
-            q_d = q_hi
-        if r_hi < r_d:
-            r_d = r_hi
+        u_d, q_d, r_d, raw, theta_rel, psi_rel, theta_los, psi_los = _ffc_los(
+            self._law, state.eta, state.nu, reference.position, reference.theta_d,
+            reference.psi_d, reference.theta_d_rate, reference.psi_d_rate, reference.speed,
+            eta_ilc, eta_ilc_rate)
         output = GuidanceOutput(
             t=state.t, u_d=u_d, q_d=q_d, r_d=r_d, du_d=0.0, dq_d=0.0, dr_d=0.0,
             path_error=raw, feedforward=eta_ilc, theta_e=theta_rel, psi_e=psi_rel,
