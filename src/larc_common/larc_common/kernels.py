@@ -50,9 +50,8 @@ class KernelError(UserError, RuntimeError):
 _entries: list[tuple[str, str, Callable[..., Any]]] = []
 _helpers: list[Callable[..., Any]] = []
 _hooks: list[Callable[[], None]] = []  # what teaches numba a module's compiled-only parts
-_hooked: set[int] = set()
-_jitable: set[int] = set()  # ids of the helpers numba knows
-_compiled: dict[int, Any] = {}  # id of an entry's Python function -> its numba dispatcher
+_taught: set[Callable[..., Any]] = set()  # the helpers and hooks numba has been given
+_compiled: dict[Callable[..., Any], Any] = {}  # an entry's Python function -> its dispatcher
 _backend = 'interpreted'
 _prepared = False  # numba knows the helpers, hooks and CPython's math, checked
 _lock = threading.Lock()
@@ -61,8 +60,8 @@ _lock = threading.Lock()
 def helper(fn: F) -> F:
     """Mark ``fn`` as called by kernels; return it unchanged."""
     _helpers.append(fn)
-    if _backend == 'compiled':
-        _make_jitable(fn)
+    if _prepared:  # numba was taught the others already (a module imported since)
+        _teach(fn, _make_jitable)
     return fn
 
 
@@ -82,8 +81,8 @@ def when_compiled(hook: Callable[[], None]) -> Callable[[], None]:
     constant message (numba formats no values into an exception), an ``overload``.
     """
     _hooks.append(hook)
-    if _backend == 'compiled':
-        _run_hook(hook)
+    if _prepared:
+        _teach(hook, _run)
     return hook
 
 
@@ -163,20 +162,19 @@ def _prepare_compiled() -> None:
                               f'imported, or {_FALLBACK}')
         cpython_math.register()
         mismatch = cpython_math.check()
-        if mismatch is None:
-            for fn in _helpers:
-                _make_jitable(fn)
-            for hook in _hooks:
-                _run_hook(hook)
+        if mismatch is not None:
+            raise KernelError('the compiled kernels would not give the bits of this Python '
+                              f'({mismatch}); {_FALLBACK}')
+        for fn in _helpers:
+            _teach(fn, _make_jitable)
+        for hook in _hooks:
+            _teach(hook, _run)
     except KernelError:
         raise
     except Exception as exc:  # numba's own errors: an untested release, a broken install
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else ''
         raise KernelError(f'numba failed to prepare the compiled kernels '
                           f'({type(exc).__name__}: {first}); {_FALLBACK}') from exc
-    if mismatch is not None:
-        raise KernelError('the compiled kernels would not give the bits of this Python '
-                          f'({mismatch}); {_FALLBACK}')
     _prepared = True
 
 
@@ -195,24 +193,27 @@ def python_function(kernel: Callable[..., Any]) -> Callable[..., Any]:
     return getattr(kernel, 'py_func', kernel)
 
 
-def _run_hook(hook: Callable[[], None]) -> None:
-    if id(hook) not in _hooked:
-        hook()
-        _hooked.add(id(hook))
+def _teach(fn: Callable[..., Any], how: Callable[[Callable[..., Any]], None]) -> None:
+    # Once each: a preparation that failed half-way may be retried.
+    if fn not in _taught:
+        how(fn)
+        _taught.add(fn)
+
+
+def _run(hook: Callable[[], None]) -> None:
+    hook()
 
 
 def _make_jitable(fn: Callable[..., Any]) -> None:
-    if id(fn) not in _jitable:
-        from numba.extending import register_jitable
-        register_jitable(fn)
-        _jitable.add(id(fn))
+    from numba.extending import register_jitable
+    register_jitable(fn)
 
 
 def _dispatcher(fn: Callable[..., Any]) -> Any:
-    dispatcher = _compiled.get(id(fn))
+    dispatcher = _compiled.get(fn)
     if dispatcher is None:
         import numba
         # No on-disk cache: numba's cache is keyed on the kernel's own file and would not see
         # a change in a helper of another module.
-        dispatcher = _compiled[id(fn)] = numba.njit(fn)
+        dispatcher = _compiled[fn] = numba.njit(fn)
     return dispatcher

@@ -5,6 +5,8 @@ import random
 import struct
 import subprocess
 import sys
+import textwrap
+import types
 
 from larc_common import kernels
 import pytest
@@ -85,6 +87,32 @@ def test_asking_for_the_backend_in_use_costs_nothing(restore_backend, monkeypatc
     kernels.use('interpreted')
     monkeypatch.setattr('larc_common.cpython_math.check', lambda: pytest.fail('checked again'))
     assert kernels.use('compiled') == 'compiled'
+
+
+def test_a_module_imported_after_numba_was_prepared_compiles_too(restore_backend) -> None:
+    # Prepared once, switched back, then a new module marks a helper and an entry: the next
+    # switch, which prepares nothing, must still find the helper known to numba.
+    pytest.importorskip('numba')
+    kernels.use('compiled')
+    kernels.use('interpreted')
+    module = types.ModuleType('late_kernels')
+    sys.modules[module.__name__] = module  # for good, as an imported module stays
+    exec(textwrap.dedent("""
+        import math
+        from larc_common import kernels
+
+        @kernels.helper
+        def late_helper(x):
+            return math.sin(x) * 2.0
+
+        @kernels.entry
+        def late_kernel(x):
+            return late_helper(x) + 1.0
+    """), module.__dict__)
+    python = module.late_kernel
+    kernels.use('compiled')
+    assert module.late_kernel is not python
+    assert _bits(module.late_kernel(0.3)) == _bits(python(0.3))
 
 
 def test_numba_failing_to_prepare_the_kernels_is_a_one_line_refusal(monkeypatch) -> None:
