@@ -53,6 +53,19 @@ def _prepare(vec: tuple[float, ...]) -> tuple[float, bool]:
     return largest, found_nan
 
 
+def _split(x: float) -> tuple[float, float]:
+    # Veltkamp: x = hi + lo exactly, each half of the significand, so hi * hi is exact.
+    t = x * _T27
+    hi = t - (t - x)
+    return hi, x - hi
+
+
+def _add(total: float, x: float) -> tuple[float, float]:
+    # Fast two-sum (|total| >= |x| here): the rounded sum and its exact rounding error.
+    rounded = total + x
+    return rounded, (total - rounded) + x
+
+
 def _norm_veltkamp(vec: tuple[float, ...], largest: float) -> float:
     # vector_norm of CPython 3.10 and 3.11: lossless scaling, Veltkamp-split squares summed
     # with their rounding errors, a square root and one differential correction.
@@ -63,36 +76,20 @@ def _norm_veltkamp(vec: tuple[float, ...], largest: float) -> float:
     max_e = math.frexp(largest)[1]
     scale = math.ldexp(1.0, -max_e)
     for v in vec:
-        x = v * scale
-        t = x * _T27
-        hi = t - (t - x)
-        lo = x - hi
-        x = hi * hi
-        old = csum
-        csum += x
-        frac1 += (old - csum) + x
-        x = 2.0 * hi * lo
-        old = csum
-        csum += x
-        frac2 += (old - csum) + x
+        hi, lo = _split(v * scale)
+        csum, error = _add(csum, hi * hi)
+        frac1 += error
+        csum, error = _add(csum, 2.0 * hi * lo)
+        frac2 += error
         frac3 += lo * lo
     h = math.sqrt(csum - 1.0 + (frac1 + frac2 + frac3))
-    x = h
-    t = x * _T27
-    hi = t - (t - x)
-    lo = x - hi
-    x = -hi * hi
-    old = csum
-    csum += x
-    frac1 += (old - csum) + x
-    x = -2.0 * hi * lo
-    old = csum
-    csum += x
-    frac2 += (old - csum) + x
-    x = -lo * lo
-    old = csum
-    csum += x
-    frac3 += (old - csum) + x
+    hi, lo = _split(h)
+    csum, error = _add(csum, -hi * hi)
+    frac1 += error
+    csum, error = _add(csum, -2.0 * hi * lo)
+    frac2 += error
+    csum, error = _add(csum, -lo * lo)
+    frac3 += error
     x = csum - 1.0 + (frac1 + frac2 + frac3)
     return (h + x / (2.0 * h)) / scale
 
@@ -108,18 +105,14 @@ def _norm_fma(vec: tuple[float, ...], largest: float, divisor: float) -> float:
     for v in vec:
         x = (v / divisor) * scale
         square = x * x
-        square_error = _fma(x, x, -square)
-        total = csum + square
-        frac2 += (csum - total) + square
-        csum = total
-        frac1 += square_error
+        csum, error = _add(csum, square)
+        frac2 += error
+        frac1 += _fma(x, x, -square)
     h = math.sqrt(csum - 1.0 + (frac1 + frac2))
     square = -h * h
-    square_error = _fma(-h, h, -square)
-    total = csum + square
-    frac2 += (csum - total) + square
-    csum = total
-    frac1 += square_error
+    csum, error = _add(csum, square)
+    frac2 += error
+    frac1 += _fma(-h, h, -square)
     x = csum - 1.0 + (frac1 + frac2)
     h += x / (2.0 * h)
     return h / scale
@@ -154,10 +147,8 @@ def _vector_norm(vec: tuple[float, ...]) -> float:
     frac1 = 0.0
     for v in vec:
         x = v / largest
-        x = x * x
-        old = csum
-        csum += x
-        frac1 += (old - csum) + x
+        csum, error = _add(csum, x * x)
+        frac1 += error
     return largest * math.sqrt(csum - 1.0 + frac1)
 
 
@@ -227,8 +218,8 @@ def register() -> None:
             return np.fmod(x, y)
         return impl
 
-    for function in (_prepare, _norm_veltkamp, _norm_fma, _vector_norm, _remainder,
-                     _magnitudes2, _magnitudes3, _magnitudes4):
+    for function in (_prepare, _split, _add, _norm_veltkamp, _norm_fma, _vector_norm,
+                     _remainder, _magnitudes2, _magnitudes3, _magnitudes4):
         register_jitable(function)
 
     # numba compares the typing function's signature with the implementation's, annotations
