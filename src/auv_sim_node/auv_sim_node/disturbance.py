@@ -9,6 +9,7 @@ t = 100 s) and everywhere when disabled.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 
@@ -77,15 +78,38 @@ class CompositeDisturbance:
 
     def value(self, t: float) -> Wrench5:
         """Disturbance ``(tau_du, tau_dv, tau_dw, tau_dq, tau_dr)`` at time ``t`` [s]."""
-        if not self.enabled or t < self.onset or not self._channels:
-            return (0.0, 0.0, 0.0, 0.0, 0.0)
-        return _sum_of_sines(self._channels, self._amplitudes, self._frequencies,
-                             self._phases, t)
+        return disturbance_value(self.active, self.onset, self._channels, self._amplitudes,
+                                 self._frequencies, self._phases, t)
+
+    @property
+    def active(self) -> bool:
+        """Return whether the disturbance is enabled and has any terms."""
+        return self.enabled and bool(self._channels)
+
+    def terms(self) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...],
+                             tuple[float, ...]]:
+        """
+        Return the terms as :func:`disturbance_value` takes them, in term order.
+
+        Channels (indices of :data:`CHANNELS`), amplitudes [N, N m], frequencies [rad/s]
+        and phases [rad].
+        """
+        return self._channels, self._amplitudes, self._frequencies, self._phases
+
+
+@kernels.helper
+def disturbance_value(active: bool, onset: float, channels: Sequence[int],
+                      amplitudes: Sequence[float], frequencies: Sequence[float],
+                      phases: Sequence[float], t: float) -> Wrench5:
+    """Return :meth:`CompositeDisturbance.value` at ``t`` [s] from its terms (a helper)."""
+    if not active or t < onset:
+        return (0.0, 0.0, 0.0, 0.0, 0.0)
+    return _sum_of_sines(channels, amplitudes, frequencies, phases, t)
 
 
 @kernels.entry
-def _sum_of_sines(channels: tuple[int, ...], amplitudes: tuple[float, ...],
-                  frequencies: tuple[float, ...], phases: tuple[float, ...],
+def _sum_of_sines(channels: Sequence[int], amplitudes: Sequence[float],
+                  frequencies: Sequence[float], phases: Sequence[float],
                   t: float) -> Wrench5:
     """Return each channel's sum of ``amplitude sin(frequency t + phase)``, in term order."""
     o0 = o1 = o2 = o3 = o4 = 0.0

@@ -152,6 +152,15 @@ def _advance(c: tuple[float, ...], x: State10, lim: Vector3, lag_half: float,
     return new, end, saturated
 
 
+@kernels.helper
+def in_domain(x: State10) -> bool:
+    """Return whether ``x = eta + nu`` is finite with ``|theta| < pi/2`` (a helper)."""
+    total = 0.0
+    for value in x:
+        total += value
+    return abs(x[3]) < _MAX_PITCH and math.isfinite(total)
+
+
 def kinetic_energy(p: VehicleParameters, nu: Nu) -> float:
     """``T = 1/2 nu^T M nu`` [J] with the diagonal inertia of eq. (3)."""
     u, v, w, q, r = nu
@@ -267,6 +276,20 @@ class Plant:
                             (x[5], x[6], x[7], x[8], x[9]))
 
     @property
+    def fresh(self) -> bool:
+        """Return whether the plant has not been stepped since it was built or reset."""
+        return self._steps == 0
+
+    def kernel_terms(self) -> tuple[tuple[float, ...], Vector3, float, float]:
+        """
+        Return what :func:`_advance` takes of the plant itself, for a loop that steps it.
+
+        The model's coefficients, the actuator limits and the lag's decay over half a step
+        and a step.
+        """
+        return self._c, self._tau_max, self._lag_half, self._lag_full
+
+    @property
     def applied(self) -> AppliedInput:
         """Return the actuator output and saturation flags of the last step."""
         return AppliedInput(tau=self._tau, saturated=self._saturated)
@@ -313,7 +336,7 @@ class Plant:
             d2 = self.disturbance_at(t + dt)
         new, end, saturated = _advance(self._c, self._x, self._tau_max, self._lag_half,
                                        self._lag_full, acting, self._tau, d0, d1, d2, dt)
-        if not (abs(new[3]) < _MAX_PITCH and math.isfinite(sum(new))):
+        if not in_domain(new):
             raise PlantError(
                 f'plant state left the model domain at t = {t + dt:.3f} s (pitch '
                 f'{new[3]!r} rad, |theta| must stay below pi/2): the vehicle is out of '

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 import random
 
+from larc_common import kernels
 from larc_common.lanes import LANES
-from larc_common.state import VehicleState
+from larc_common.state import Eta, Nu, VehicleState
 import numpy as np
 
 
@@ -66,18 +68,38 @@ class OdometryNoise:
 
     def apply(self, state: VehicleState) -> VehicleState:
         """Return a noisy copy of ``state`` (same time stamp)."""
-        n0, n1, n2, n3, n4, n5, n6, n7, n8, n9 = self._normals.take(10)
-        sp, sa = self.levels.position, self.levels.attitude
-        sv, sw = self.levels.linear_velocity, self.levels.angular_velocity
-        x, y, z, th, ps = state.eta
-        u, v, w, q, r = state.nu
-        # gauss(0.0, s) returns 0.0 + z * s, whose + 0.0 matters for a zero: kept.
-        return VehicleState(
-            t=state.t,
-            eta=(x + (0.0 + n0 * sp), y + (0.0 + n1 * sp), z + (0.0 + n2 * sp),
-                 th + (0.0 + n3 * sa), ps + (0.0 + n4 * sa)),
-            nu=(u + (0.0 + n5 * sv), v + (0.0 + n6 * sv), w + (0.0 + n7 * sv),
-                q + (0.0 + n8 * sw), r + (0.0 + n9 * sw)))
+        levels = self.levels
+        eta, nu = noisy(state.eta, state.nu, self._normals.take(10), levels.position,
+                        levels.attitude, levels.linear_velocity, levels.angular_velocity)
+        return VehicleState(t=state.t, eta=eta, nu=nu)
+
+    def normals(self, states: int) -> np.ndarray:
+        """
+        Return the next ``states`` draws of :meth:`apply` as rows of ten, shape (states, 10).
+
+        The same values, in the same order, as ``states`` calls of :meth:`apply` would use
+        (:meth:`GaussianStream.take_array`), for a loop that applies them with
+        :func:`noisy` itself.
+        """
+        return self._normals.take_array(10 * states).reshape(states, 10)
+
+
+@kernels.helper
+def noisy(eta: Eta, nu: Nu, n: Sequence[float], sp: float, sa: float, sv: float,
+          sw: float) -> tuple[Eta, Nu]:
+    """
+    Return ``eta, nu`` with the ten normals ``n`` scaled by the standard deviations added.
+
+    ``sp``, ``sa``, ``sv``, ``sw``: position [m], attitude [rad], linear [m/s] and angular
+    [rad/s] velocity (:class:`NoiseLevels`).
+    """
+    x, y, z, th, ps = eta
+    u, v, w, q, r = nu
+    # gauss(0.0, s) returns 0.0 + z * s, whose + 0.0 matters for a zero: kept.
+    return ((x + (0.0 + n[0] * sp), y + (0.0 + n[1] * sp), z + (0.0 + n[2] * sp),
+             th + (0.0 + n[3] * sa), ps + (0.0 + n[4] * sa)),
+            (u + (0.0 + n[5] * sv), v + (0.0 + n[6] * sv), w + (0.0 + n[7] * sv),
+             q + (0.0 + n[8] * sw), r + (0.0 + n[9] * sw)))
 
 
 class GaussianStream:
@@ -117,6 +139,24 @@ class GaussianStream:
             start, end = 0, count
         self._next = end
         return self._values[start:end]
+
+    def take_array(self, count: int) -> np.ndarray:
+        """
+        Return the next ``count`` (>= 0) values of the stream as an array.
+
+        The values that calls of :meth:`take` for fewer than :attr:`BLOCK` values each,
+        summing to ``count``, would return: the stream is refilled with the same blocks.
+        """
+        if count < 0:
+            raise ValueError(f'cannot take {count} values of a stream: count must be >= 0')
+        pieces = [self._values[self._next:]]
+        have = len(pieces[0])
+        while have < count:
+            pieces.append(self._block(self.BLOCK))
+            have += len(pieces[-1])
+        values = np.concatenate([np.array(piece, dtype=float) for piece in pieces])
+        self._values, self._next = values[count:].tolist(), 0
+        return values[:count]
 
     def _block(self, count: int) -> list[float]:
         pairs = (count + 1) // 2

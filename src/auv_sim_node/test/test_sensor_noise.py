@@ -3,7 +3,7 @@
 import math
 import random
 
-from auv_sim_node.sensor_noise import GaussianStream, NoiseLevels, OdometryNoise
+from auv_sim_node.sensor_noise import GaussianStream, NoiseLevels, noisy, OdometryNoise
 from larc_common.state import VehicleState
 import numpy as np
 import pytest
@@ -73,3 +73,28 @@ def test_noisy_odometry_is_what_random_gauss_gave_it_signed_zeros_included() -> 
 def test_a_negative_take_is_refused() -> None:
     with pytest.raises(ValueError, match='count must be >= 0'):
         GaussianStream(1).take(-1)
+
+
+def test_values_taken_as_arrays_are_the_streams_between_takes() -> None:
+    stream, reference = GaussianStream(11), random.Random(11)
+    taken: list[float] = []
+    for size in (3, GaussianStream.BLOCK * 3 + 7, 10, 0, GaussianStream.BLOCK - 2, 1):
+        taken.extend(stream.take(size))
+        taken.extend(stream.take_array(size).tolist())
+    expected = [reference.gauss(0.0, 1.0) for _ in range(len(taken))]
+    assert [v.hex() for v in taken] == [v.hex() for v in expected]
+    with pytest.raises(ValueError, match='count must be >= 0'):
+        stream.take_array(-1)
+
+
+def test_the_normals_of_a_flight_are_those_apply_would_use() -> None:
+    applied, drawn = OdometryNoise(LEVELS, seed=3), OdometryNoise(LEVELS, seed=3)
+    normals = drawn.normals(4)
+    assert normals.shape == (4, 10)
+    for row in normals:
+        got = applied.apply(STATE)
+        eta, nu = noisy(STATE.eta, STATE.nu, row, LEVELS.position, LEVELS.attitude,
+                        LEVELS.linear_velocity, LEVELS.angular_velocity)
+        assert [v.hex() for v in got.eta + got.nu] == [v.hex() for v in eta + nu]
+    # Both streams go on alike.
+    assert applied.apply(STATE) == drawn.apply(STATE)

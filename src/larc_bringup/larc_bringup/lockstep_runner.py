@@ -29,6 +29,7 @@ from auv_sim_node.command_hold import ZERO_COMMAND
 from auv_sim_node.config import build_faults, build_noise, build_plant
 from auv_sim_node.faults import FaultCounts
 from ilc_learner.trial import Trial, trial_from_arrays
+from larc_bringup import kernel_flight
 from larc_bringup.lockstep_recording import LockstepRecorder
 from larc_bringup.trial_inputs import (
     describe_profile,
@@ -37,7 +38,7 @@ from larc_bringup.trial_inputs import (
     TrialSettings,
 )
 from larc_common import conversions as cv
-from larc_common import frames, kernels
+from larc_common import kernels
 from larc_common.lanes import LANES, SCALAR
 from larc_common.stamps import NS_PER_S, seconds_from_sec_nanosec, stamp_ns, stamp_sec_nanosec
 from larc_common.state import Eta, Nu, VehicleState
@@ -99,15 +100,25 @@ class TrialResult:
         return self.simulated_s / self.wall_s if self.wall_s > 0.0 else math.inf
 
 
+LOOPS = ('auto', 'objects', 'kernel')
+"""What :func:`run_trial` flies a trial with (its ``loop``)."""
+
+
 def run_trial(settings: TrialSettings,
               progress: Callable[[float, float], None] | None = None, *,
-              collect: bool = False) -> TrialResult:
+              collect: bool = False, loop: str = 'auto') -> TrialResult:
     """
     Fly one trial and return what it produced.
 
     ``progress(t, duration)`` [s] is called at every 1 % of the route's steps and at its end.
     ``collect`` keeps the trial the learner would read from the bag (``TrialResult.trial``),
     with a bag or without one (``settings.bag`` None: nothing is written).
+
+    ``loop``: ``auto`` flies a trial without bag, faults or ``progress`` whose controller
+    :func:`larc_bringup.kernel_flight.supports` as one kernel when the kernels are compiled
+    (the same numbers, 5x faster), any other through the objects; ``objects`` flies every
+    trial through the objects; ``kernel`` flies such a trial as the kernel on either backend
+    and refuses (ValueError) a controller the kernel does not fly.
 
     Raises
     ------
@@ -121,6 +132,8 @@ def run_trial(settings: TrialSettings,
         that leave a gap beyond ``max_gap``); the bag, if any, is written by then.
 
     """
+    if loop not in LOOPS:
+        raise ValueError(f'unknown loop {loop!r}: use one of {", ".join(LOOPS)}')
     inputs = load_trial_inputs(settings)
     sim = inputs.sim
     trajectory = inputs.trajectory
@@ -138,7 +151,8 @@ def run_trial(settings: TrialSettings,
     start = time.perf_counter()
     # Before the recorder opens its bag: nothing is written if the route cannot be sampled.
     references = route_references(trajectory)
-    references.prepare([stamp_ns(t) for t in plant.step_times(steps)])
+    stamps = [stamp_ns(t) for t in plant.step_times(steps)]
+    references.prepare(stamps)
     record_s = 0.0
     recorder = None
     if settings.bag is not None:
@@ -152,6 +166,32 @@ def run_trial(settings: TrialSettings,
             diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances,
             custom_data=latency_custom_data(sim))
     collector = TrialCollector(references) if collect else None
+    if loop == 'kernel' and kernel_flight.supports(controller) is not None:
+        raise ValueError(f'loop=kernel: {kernel_flight.supports(controller)}')
+    # Interpreted, the kernel's loop costs more than the objects' (arrays read element by
+    # element): auto takes it only compiled.
+    wanted = loop == 'kernel' or (loop == 'auto' and kernels.backend() == 'compiled')
+    if wanted and recorder is None and faults is None and progress is None \
+            and kernel_flight.supports(controller) is None:
+        flown = kernel_flight.fly(
+            plant, noise, guidance, controller, steps,
+            [seconds_from_sec_nanosec(*divmod(ns, NS_PER_S)) for ns in stamps],
+            [ns * 1e-9 for ns in stamps],
+            kernel_flight.reference_rows(references.received_lanes(stamps)))
+        if flown is not None:
+            trial = None
+            if collect:
+                trial = trial_from_arrays(
+                    np.array(stamps, dtype=np.int64), flown.received,
+                    np.array(stamps, dtype=np.int64), references.recorded_lanes(stamps),
+                    list(zip(stamps, map(tuple, flown.feedforward.tolist()), strict=True)),
+                    source=IN_MEMORY_SOURCE, duration=trajectory.duration)
+            return TrialResult(bag=None, steps=steps, simulated_s=trajectory.duration,
+                               wall_s=time.perf_counter() - start, record_s=0.0, messages=0,
+                               saturated_steps=flown.saturated_steps, trial=trial)
+        # A step off the usual path: the objects fly the trial from its start, and handle
+        # that step as always (the noise drawn again from its seed).
+        noise = build_noise(sim)
     report_every = max(1, steps // 100)
     try:
         for k in range(steps + 1):
@@ -374,6 +414,14 @@ class RouteReferences:
         reader reads them back: a second round trip, not the first one's value (the
         quaternion's normalisation moves the last bits of about half the samples).
         """
+        return self._lanes(stamps, self._recorded_block)
+
+    def received_lanes(self, stamps: Sequence[int]) -> ReferenceSample:
+        """Return the references guidance reads at ``stamps`` [ns] (:meth:`received`), as lanes."""
+        return self._lanes(stamps, self._blocks.__getitem__)
+
+    def _lanes(self, stamps: Sequence[int], block_lanes: Callable[[int], ReferenceSample]
+               ) -> ReferenceSample:
         self.prepare(stamps)
         if not stamps:  # no lanes: every field an empty array
             return full_samples(self._trajectory.sample(0.0), 0)
@@ -382,8 +430,8 @@ class RouteReferences:
         starts = self._starts
         first = bisect_right(starts, int(rows.min())) - 1
         last = bisect_right(starts, int(rows.max())) - 1
-        recorded = [self._recorded_block(b) for b in range(first, last + 1)]
-        lanes = recorded[0] if len(recorded) == 1 else concatenate_samples(recorded)
+        blocks = [block_lanes(b) for b in range(first, last + 1)]
+        lanes = blocks[0] if len(blocks) == 1 else concatenate_samples(blocks)
         return take_samples(lanes, rows - starts[first])
 
     def _recorded_block(self, block: int) -> ReferenceSample:
@@ -467,7 +515,7 @@ def received_odometry(measured: VehicleState) -> VehicleState:
 @kernels.entry
 def _received_attitude(theta: float, psi: float) -> tuple[float, float]:
     """Return the pitch and yaw [rad] guidance reads from the odometry's quaternion."""
-    return cv.attitude_from_quaternion(frames.euler_zyx_to_quaternion(0.0, theta, psi))
+    return cv.received_attitude(theta, psi)
 
 
 def received_reference(sample: ReferenceSample, xp: Any = SCALAR) -> ReferenceSample:

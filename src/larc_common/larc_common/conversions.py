@@ -233,6 +233,12 @@ def state_from_odometry(msg: Any) -> VehicleState:
 
 
 @kernels.helper
+def received_attitude(theta: float, psi: float) -> tuple[float, float]:
+    """Return the pitch and yaw [rad] read back from the quaternion of ``theta``, ``psi``."""
+    return attitude_from_quaternion(frames.euler_zyx_to_quaternion(0.0, theta, psi))
+
+
+@kernels.helper
 def attitude_from_quaternion(orientation: frames.Quaternion) -> tuple[float, float]:
     """
     Return the pitch and yaw [rad] of an odometry's orientation (body FSD in NED).

@@ -17,6 +17,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from larc_common import kernels
+from larc_common.frames import Vector3
 from larc_common.records import slot_init
 from larc_common.state import VehicleState, WrenchCommand
 from larc_dynamics_ctrl.laws import VelocityLaw
@@ -83,6 +85,17 @@ class ControlOutput:
     active: bool
     level: int
     message: str
+
+
+@kernels.helper
+def clip_command(t1: float, t2: float, t3: float, limits: Vector3
+                 ) -> tuple[float, float, float, bool, bool, bool]:
+    """Return the command clipped to ``+-limits`` and, per actuator, whether it was."""
+    l1, l2, l3 = limits
+    c1 = l1 if t1 > l1 else -l1 if t1 < -l1 else t1
+    c2 = l2 if t2 > l2 else -l2 if t2 < -l2 else t2
+    c3 = l3 if t3 > l3 else -l3 if t3 < -l3 else t3
+    return c1, c2, c3, c1 != t1, c2 != t2, c3 != t3
 
 
 class DynamicController:
@@ -240,11 +253,7 @@ class DynamicController:
                                    'law produced a non-finite command: reset, zero wrench')
             self.last_output = output
             return output
-        l1, l2, l3 = self._limits
-        c1 = l1 if t1 > l1 else -l1 if t1 < -l1 else t1
-        c2 = l2 if t2 > l2 else -l2 if t2 < -l2 else t2
-        c3 = l3 if t3 > l3 else -l3 if t3 < -l3 else t3
-        s1, s2, s3 = c1 != t1, c2 != t2, c3 != t3
+        c1, c2, c3, s1, s2, s3 = clip_command(t1, t2, t3, self._limits)
         self.law.applied(c1, c2, c3, s1, s2, s3)
         saturated = (s1, s2, s3)
         if s1 or s2 or s3:

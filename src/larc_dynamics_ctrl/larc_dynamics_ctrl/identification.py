@@ -353,6 +353,11 @@ class ParameterEstimator:
         a, b, c = self.channels
         return a.theta + b.theta + c.theta
 
+    def kernel_terms(self) -> tuple[float, float, float, float, float, float]:
+        """Return the constants :func:`_estimate` takes: ``a``, inertias, ``W - B``, ``B z_g``."""
+        known = self.known
+        return self._a, known.m11, known.m55, known.m66, self._wb, self._bg
+
     def update(self, dt: float, theta: float, u: float, v: float, w: float, q: float,
                r: float, tau1: float, tau2: float, tau3: float) -> None:
         """
@@ -369,11 +374,8 @@ class ParameterEstimator:
 
         """
         if not self._started:
-            # Filters of the velocities start at the velocities, all others at zero, so that
-            # (9f) holds from the first sample on.
-            self._x = _raw_signals(self._wb, self._bg, math.sin(theta), u, v, w, q, r)
-            self._xf = (u, q, r, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-            self._tau_f = (0.0, 0.0, 0.0)
+            self._x, self._xf, self._tau_f = filters_start(self._wb, self._bg, theta, u, v,
+                                                           w, q, r)
             self._started = True
             return
         if dt <= 0.0:
@@ -394,6 +396,19 @@ ChannelState = tuple[Covariance, Vector3, float, float, float, float, Vector3, V
 """What :func:`_rls_step` needs of a channel besides the sample (:meth:`ChannelRls.state`)."""
 ChannelOutput = tuple[Covariance, Vector3, float, bool]
 """What :func:`_rls_step` returns (:meth:`ChannelRls.take`)."""
+
+
+@kernels.helper
+def filters_start(wb: float, bg: float, theta: float, u: float, v: float, w: float, q: float,
+                  r: float) -> tuple[Signals, Signals, Vector3]:
+    """
+    Return the raw signals, filters and filtered input at the first sample (a helper).
+
+    The filters of the velocities start at the velocities, all others at zero, so that
+    (9f) holds from the first sample on.
+    """
+    return (_raw_signals(wb, bg, math.sin(theta), u, v, w, q, r),
+            (u, q, r, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
 
 
 @kernels.helper

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import math
 from typing import Protocol
 
+from larc_common import kernels
 from larc_common.frames import Vector3
 from larc_dynamics_ctrl.identification import ParameterEstimator, RlsSettings
 from larc_dynamics_ctrl.latency import LatencyPredictor
@@ -198,6 +199,19 @@ class AdaptiveRobustLaw:
             self.predictor.restart()
         self._e_sat = (0.0, 0.0, 0.0)
 
+    def kernel_terms(self) -> tuple[Vector3, float, float, float, Vector3, Vector3, Vector3,
+                                    float, tuple[float, ...]]:
+        """
+        Return the constants :func:`arc_command` and :func:`bound_update` take.
+
+        The inertias, ``W - B``, ``B z_g``, ``1 / delta``, ``K_D``, ``h_hat(0)`` (RC:
+        ``h_max``), ``h_max``, ``gamma_p`` and the nominal Theta.
+        """
+        robust = self.robust
+        h0 = robust.h_initial if self.adaptive else robust.h_max
+        return (self._m, self._wb, self._bg, self._inv_delta, robust.k_d, h0, robust.h_max,
+                robust.gamma_p, self._nominal)
+
     @property
     def h_hat(self) -> Vector3:
         """Return the uncertainty bound estimates (N, N m, N m)."""
@@ -220,36 +234,11 @@ class AdaptiveRobustLaw:
             theta, u, q, r = predictor.predict(theta, u, v, w, q, r, model)
             horizon = self._horizon
             u_d, q_d, r_d = u_d + horizon * du_d, q_d + horizon * dq_d, r_d + horizon * dr_d
-        c_u, d_u, d_uu, c_q, d_q, d_qq, c_r, d_r, d_rr = model
-        m11, m55, m66 = self._m
-        sin_theta = math.sin(theta)
-        # tau_a = M nu_d_dot - Phi Theta_hat - g0, eq. (12)
-        a1 = m11 * du_d - c_u * (v * r - w * q) + (d_u + d_uu * abs(u)) * u \
-            + self._wb * sin_theta
-        a2 = m55 * dq_d - c_q * u * w + (d_q + d_qq * abs(q)) * q + self._bg * sin_theta
-        a3 = m66 * dr_d + c_r * u * v + (d_r + d_rr * abs(r)) * r
-        e1, e2, e3 = u - u_d, q - q_d, r - r_d
-        inv_delta = self._inv_delta
-        # sat(e / delta) = min(max(e / delta, -1), 1), written out (no builtin calls).
-        s1, s2, s3 = e1 * inv_delta, e2 * inv_delta, e3 * inv_delta
-        if -1.0 > s1:
-            s1 = -1.0
-        if 1.0 < s1:
-            s1 = 1.0
-        if -1.0 > s2:
-            s2 = -1.0
-        if 1.0 < s2:
-            s2 = 1.0
-        if -1.0 > s3:
-            s3 = -1.0
-        if 1.0 < s3:
-            s3 = 1.0
-        h1, h2, h3 = self._h
-        k1, k2, k3 = self.robust.k_d
-        self._e_sat = (e1 * s1, e2 * s2, e3 * s3)
+        tau, self._e_sat = arc_command(model, self._m, self._wb, self._bg, self._inv_delta,
+                                       self.robust.k_d, self._h, theta, u, v, w, q, r, u_d,
+                                       q_d, r_d, du_d, dq_d, dr_d)
         self._dt = dt
-        # tau_s = -K_D e_v - h_hat sat(e_v / delta), eq. (13)
-        return (a1 - k1 * e1 - h1 * s1, a2 - k2 * e2 - h2 * s2, a3 - k3 * e3 - h3 * s3)
+        return tau
 
     def applied(self, tau1: float, tau2: float, tau3: float, sat1: bool, sat2: bool,
                 sat3: bool) -> None:
@@ -259,30 +248,81 @@ class AdaptiveRobustLaw:
             self.predictor.push(tau1, tau2, tau3)
         if self.estimator is None:
             return
-        # The bound estimate integrates over the step that just ended, with the error at its
-        # end (explicit Euler); a saturated channel does not raise its bound.
-        rate = self.robust.gamma_p * self._dt
-        h1, h2, h3 = self._h
-        x1, x2, x3 = self._e_sat
-        hm1, hm2, hm3 = self.robust.h_max
-        if not sat1:
-            h1 = h1 + rate * x1
-            if hm1 < h1:
-                h1 = hm1
-        if not sat2:
-            h2 = h2 + rate * x2
-            if hm2 < h2:
-                h2 = hm2
-        if not sat3:
-            h3 = h3 + rate * x3
-            if hm3 < h3:
-                h3 = hm3
-        self._h = (h1, h2, h3)
+        self._h = bound_update(self._h, self._e_sat, self.robust.h_max,
+                               self.robust.gamma_p * self._dt, sat1, sat2, sat3)
 
     def estimates(self) -> tuple[float, ...]:
         """Theta_hat (nine values) followed by ``h_hat`` (three)."""
         theta = self._nominal if self.estimator is None else self.estimator.theta
         return theta + self._h
+
+
+@kernels.helper
+def arc_command(model: tuple[float, ...], m: Vector3, wb: float, bg: float, inv_delta: float,
+                k_d: Vector3, h: Vector3, theta: float, u: float, v: float, w: float,
+                q: float, r: float, u_d: float, q_d: float, r_d: float, du_d: float,
+                dq_d: float, dr_d: float) -> tuple[Vector3, Vector3]:
+    """
+    Return ``tau_a + tau_s`` of eqs. (11)-(13), unsaturated, and ``e_v sat(e_v / delta)``.
+
+    ``model``: Theta_hat; ``m``: the inertias; ``wb``, ``bg``: ``W - B`` and ``B z_g``;
+    ``h``: ``h_hat``. The second value is what eq. (14a) integrates (:func:`bound_update`).
+    """
+    c_u, d_u, d_uu, c_q, d_q, d_qq, c_r, d_r, d_rr = model
+    m11, m55, m66 = m
+    sin_theta = math.sin(theta)
+    # tau_a = M nu_d_dot - Phi Theta_hat - g0, eq. (12)
+    a1 = m11 * du_d - c_u * (v * r - w * q) + (d_u + d_uu * abs(u)) * u + wb * sin_theta
+    a2 = m55 * dq_d - c_q * u * w + (d_q + d_qq * abs(q)) * q + bg * sin_theta
+    a3 = m66 * dr_d + c_r * u * v + (d_r + d_rr * abs(r)) * r
+    e1, e2, e3 = u - u_d, q - q_d, r - r_d
+    # sat(e / delta) = min(max(e / delta, -1), 1), written out (no builtin calls).
+    s1, s2, s3 = e1 * inv_delta, e2 * inv_delta, e3 * inv_delta
+    if -1.0 > s1:
+        s1 = -1.0
+    if 1.0 < s1:
+        s1 = 1.0
+    if -1.0 > s2:
+        s2 = -1.0
+    if 1.0 < s2:
+        s2 = 1.0
+    if -1.0 > s3:
+        s3 = -1.0
+    if 1.0 < s3:
+        s3 = 1.0
+    h1, h2, h3 = h
+    k1, k2, k3 = k_d
+    # tau_s = -K_D e_v - h_hat sat(e_v / delta), eq. (13)
+    return ((a1 - k1 * e1 - h1 * s1, a2 - k2 * e2 - h2 * s2, a3 - k3 * e3 - h3 * s3),
+            (e1 * s1, e2 * s2, e3 * s3))
+
+
+@kernels.helper
+def bound_update(h: Vector3, e_sat: Vector3, h_max: Vector3, rate: float, sat1: bool,
+                 sat2: bool, sat3: bool) -> Vector3:
+    """
+    Return ``h_hat`` after eq. (14a)'s step: ``rate`` is ``gamma_p dt`` [s * gain].
+
+    The bound estimate integrates over the step that just ended, with the error at its end
+    (explicit Euler); a saturated channel does not raise its bound, and none passes
+    ``h_max``.
+    """
+    h1, h2, h3 = h
+    x1, x2, x3 = e_sat
+    hm1, hm2, hm3 = h_max
+    if not sat1:
+        h1 = h1 + rate * x1
+        if hm1 < h1:
+            h1 = hm1
+    if not sat2:
+        h2 = h2 + rate * x2
+        if hm2 < h2:
+            h2 = hm2
+    if not sat3:
+        h3 = h3 + rate * x3
+        if hm3 < h3:
+            h3 = hm3
+    return (h1, h2, h3)
 
 
 @dataclass(frozen=True)

@@ -249,21 +249,31 @@ class _CommandFilter:
         self.rate = 0.0
 
     def update(self, command: float, dt: float) -> tuple[float, float]:
-        if self.value != self.value or dt < 0.0:
-            # First step, or time went back (a new trial): start at the command, at rest.
-            self.value, self.rate = command, 0.0
-            return self.value, self.rate
-        if dt == 0.0:  # the same stamp again: the filter has not moved
-            return self.value, self.rate
-        w = self.frequency
-        decay = math.exp(-w * dt)
-        offset = self.value - command
-        # e^{A dt} for A = [[0, 1], [-w^2, -2 w]] is e^{-w dt} [[1 + w dt, dt],
-        # [-w^2 dt, 1 - w dt]]; the constant command shifts the equilibrium to (c, 0).
-        value = decay * ((1.0 + w * dt) * offset + dt * self.rate)
-        rate = decay * (-w * w * dt * offset + (1.0 - w * dt) * self.rate)
-        self.value, self.rate = command + value, rate
+        self.value, self.rate = filter_step(self.value, self.rate, command, dt, self.frequency)
         return self.value, self.rate
+
+
+@kernels.helper
+def filter_step(value: float, rate: float, command: float, dt: float,
+                frequency: float) -> tuple[float, float]:
+    """
+    Return the command filter's ``(value, rate)`` after ``dt`` [s] holding ``command``.
+
+    A NaN ``value`` (the first step) or a negative ``dt`` (time went back: a new trial)
+    starts the filter at the command, at rest; ``dt = 0`` (the same stamp again) leaves it.
+    """
+    if value != value or dt < 0.0:
+        return command, 0.0
+    if dt == 0.0:
+        return value, rate
+    w = frequency
+    decay = math.exp(-w * dt)
+    offset = value - command
+    # e^{A dt} for A = [[0, 1], [-w^2, -2 w]] is e^{-w dt} [[1 + w dt, dt],
+    # [-w^2 dt, 1 - w dt]]; the constant command shifts the equilibrium to (c, 0).
+    new_value = decay * ((1.0 + w * dt) * offset + dt * rate)
+    new_rate = decay * (-w * w * dt * offset + (1.0 - w * dt) * rate)
+    return command + new_value, new_rate
 
 
 class FfcLosGuidance:
@@ -307,6 +317,16 @@ class FfcLosGuidance:
         return (float(g.min_course_speed), float(g.lookahead_y), float(g.lookahead_z),
                 float(g.k_x), float(g.k_y), float(g.k_z), float(g.k_theta), float(g.k_psi),
                 float(g.u_min), float(g.u_max), float(g.q_max), float(g.r_max))
+
+    def kernel_terms(self) -> tuple[Law, float]:
+        """Return the gains as :func:`_ffc_los` takes them and the command filter's frequency."""
+        return self._law, float(self._gains.filter_frequency)
+
+    @property
+    def fresh(self) -> bool:
+        """Return whether no step has been taken since construction or :meth:`reset`."""
+        return self._last_t != self._last_t and all(
+            f.value != f.value and f.rate == 0.0 for f in self._filters)
 
     def reset(self) -> None:
         """Forget the command filter state (a new trial)."""

@@ -11,12 +11,13 @@ existing file unless asked. The format in full: doc/guidance.md, section 2.
 
 from __future__ import annotations
 
-from bisect import bisect_right
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 import io
 from pathlib import Path
 from typing import Any
 
+from larc_common import kernels
 from larc_common.errors import UserError
 from larc_common.files import write_atomically
 import numpy as np
@@ -103,31 +104,24 @@ class FeedforwardProfile:
 
     def _segment(self, t: float) -> int:
         """Return the index of the grid segment holding ``t``, or -1 outside the grid."""
-        t_list = self._t
-        if not t_list[0] <= t <= t_list[-1]:
-            return -1
-        if self._uniform:
-            return min(int((t - self._t0) / self._dt), len(t_list) - 2)
-        return min(bisect_right(t_list, t) - 1, len(t_list) - 2)
+        return profile_segment(self._t, self._uniform, self._t0, self._dt, t)
 
     def offset_at(self, t: float) -> tuple[float, float, float]:
         """Return ``eta_ILC(t)`` [m] (along, cross, normal), zero outside the profile."""
-        index = self._segment(t)
-        if index < 0:
-            return (0.0, 0.0, 0.0)
-        t_a, t_b = self._t[index], self._t[index + 1]
-        w = (t - t_a) / (t_b - t_a)
-        a, b = self._rows[index], self._rows[index + 1]
-        return (a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2]))
+        return profile_offset(self._t, self._rows, self._segment(t), t)
 
     def rate_at(self, t: float) -> tuple[float, float, float]:
         """Return ``d eta_ILC / dt`` at ``t`` [m/s]: the slope of the interpolated segment."""
-        index = self._segment(t)
-        if index < 0:
-            return (0.0, 0.0, 0.0)
-        span = self._t[index + 1] - self._t[index]
-        a, b = self._rows[index], self._rows[index + 1]
-        return ((b[0] - a[0]) / span, (b[1] - a[1]) / span, (b[2] - a[2]) / span)
+        return profile_rate(self._t, self._rows, self._segment(t))
+
+    def kernel_terms(self) -> tuple[np.ndarray, np.ndarray, bool, float, float]:
+        """
+        Return the grid as :func:`profile_segment` and the others take it, as arrays.
+
+        The times [s], the offsets [m] (N x 3), whether the grid is uniform, its first time
+        and its spacing [s].
+        """
+        return self.times, self.offsets, self._uniform, self._t0, self._dt
 
     def require_trajectory(self, trajectory_id: str, *, source: str) -> None:
         """Raise ProfileError unless the profile was made for ``trajectory_id``."""
@@ -136,6 +130,55 @@ class FeedforwardProfile:
                 f'{source} was learned on trajectory {self.trajectory_id}, but the current '
                 f'trajectory is {trajectory_id}: a feedforward only fits the route it was '
                 'learned on; learn a new profile for this route or start without one')
+
+
+@kernels.helper
+def profile_segment(times: Sequence[float], uniform: bool, t0: float, spacing: float,
+                    t: float) -> int:
+    """
+    Return the index of the grid segment of ``times`` holding ``t``, or -1 outside the grid.
+
+    On a uniform grid (first time ``t0``, step ``spacing``) by division, else by bisection
+    (:func:`bisect.bisect_right`'s); the last segment holds the grid's end.
+    """
+    n = len(times)
+    if not times[0] <= t <= times[n - 1]:
+        return -1
+    if uniform:
+        index = int((t - t0) / spacing)
+    else:
+        lo, hi = 0, n
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if t < times[mid]:
+                hi = mid
+            else:
+                lo = mid + 1
+        index = lo - 1
+    return index if index < n - 2 else n - 2
+
+
+@kernels.helper
+def profile_offset(times: Sequence[float], rows: Sequence[Sequence[float]], index: int,
+                   t: float) -> tuple[float, float, float]:
+    """Return the offset interpolated at ``t`` in segment ``index`` (-1: zero) [m]."""
+    if index < 0:
+        return (0.0, 0.0, 0.0)
+    t_a, t_b = times[index], times[index + 1]
+    w = (t - t_a) / (t_b - t_a)
+    a, b = rows[index], rows[index + 1]
+    return (a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2]))
+
+
+@kernels.helper
+def profile_rate(times: Sequence[float], rows: Sequence[Sequence[float]],
+                 index: int) -> tuple[float, float, float]:
+    """Return the slope of segment ``index`` (-1: zero) [m/s]."""
+    if index < 0:
+        return (0.0, 0.0, 0.0)
+    span = times[index + 1] - times[index]
+    a, b = rows[index], rows[index + 1]
+    return ((b[0] - a[0]) / span, (b[1] - a[1]) / span, (b[2] - a[2]) / span)
 
 
 def save_profile(path: str | Path, profile: FeedforwardProfile, *,

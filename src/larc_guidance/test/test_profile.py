@@ -1,11 +1,15 @@
 """The feedforward profile file: round trip, interpolation, and refusal of bad files."""
 
+from bisect import bisect_right
 from pathlib import Path
 
 from larc_common.files import OutputExistsError
 from larc_guidance.profile import (
     FeedforwardProfile,
     load_profile,
+    profile_offset,
+    profile_rate,
+    profile_segment,
     ProfileError,
     ProfileMetadata,
     save_profile,
@@ -86,3 +90,25 @@ def test_missing_file_and_binary_garbage_are_refused(tmp_path: Path) -> None:
     (tmp_path / 'bin').write_bytes(b'\x89PNG\xff\xfe')
     with pytest.raises(ProfileError, match=r'cannot read|not an ILC profile'):
         load_profile(tmp_path / 'bin')
+
+
+def test_the_segment_of_a_grid_not_uniform_is_bisect_rights() -> None:
+    rng = np.random.default_rng(4)
+    times = np.cumsum(rng.uniform(0.001, 0.2, 400))
+    t_list = times.tolist()
+    probes = np.concatenate([rng.uniform(times[0] - 0.5, times[-1] + 0.5, 5000), times,
+                             [times[0], times[-1], np.nextafter(times[-1], np.inf)]])
+    for t in probes.tolist():
+        expected = -1 if not t_list[0] <= t <= t_list[-1] else \
+            min(bisect_right(t_list, t) - 1, len(t_list) - 2)
+        assert profile_segment(t_list, False, t_list[0], 0.1, t) == expected
+    # Each segment's value and slope: those of its two ends.
+    offsets = rng.normal(size=(times.size, 3))
+    rows = [tuple(row) for row in offsets.tolist()]
+    index = profile_segment(t_list, False, t_list[0], 0.1, float(times[7] + 1e-4))
+    assert index == 7
+    assert profile_offset(t_list, rows, index, t_list[7]) == rows[7]
+    span = t_list[8] - t_list[7]
+    assert profile_rate(t_list, rows, index) == tuple(
+        (b - a) / span for a, b in zip(rows[7], rows[8], strict=True))
+    assert profile_offset(t_list, rows, -1, 0.0) == profile_rate(t_list, rows, -1) == (0.0,) * 3

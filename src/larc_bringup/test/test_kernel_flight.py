@@ -1,0 +1,176 @@
+"""
+A flight as one kernel flies the objects' trial bit for bit, on either backend.
+
+The route is 30 s (10 s spiral, 20 s helix), disturbed from t = 0, with odometry noise, a
+command delay of two steps and an actuator lag, started 0.4 m off the route: every part of
+the loop the campaign's draws reach.
+"""
+
+from dataclasses import replace
+from pathlib import Path
+import shutil
+
+from auv_sim_node import plant as plant_module
+from auv_sim_node.config import build_noise, build_plant
+from auv_sim_node.plant import PlantError
+from ilc_learner.learning import learn_from_trial
+from ilc_learner.trial import Trial
+from ilc_learner.update import DEFAULT_GAIN, QFilter
+from larc_bringup import kernel_flight
+from larc_bringup.lockstep_runner import run_trial, TrialResult
+from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
+from larc_common import kernels
+from larc_dynamics_ctrl.config import controller_from_config
+from larc_guidance.ffc_los import FfcLosGuidance
+from larc_guidance.profile import FeedforwardProfile
+import numpy as np
+import pytest
+
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
+ARRAYS = ('t', 'position', 'reference_position', 'path_error', 'attitude_error', 'feedforward')
+BACKENDS = ['interpreted', pytest.param('compiled', marks=pytest.mark.slow)]
+
+
+def edited(text: str, *edits: tuple[str, str]) -> str:
+    for old, new in edits:
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    return text
+
+
+@pytest.fixture(scope='module')
+def configs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Parameter files of the 30 s route, noisy, disturbed from t = 0, started off it."""
+    base = tmp_path_factory.mktemp('configs')
+    guidance = edited((CONFIG / 'larc_guidance.yaml').read_text(),
+                      ('spiral_duration: 150.0', 'spiral_duration: 10.0'),
+                      ('helix_duration: 450.0', 'helix_duration: 20.0'),
+                      ('depth_span: 19.55', 'depth_span: 0.87'))
+    sim = edited((CONFIG / 'auv_sim.yaml').read_text(), ('onset: 100.0', 'onset: 0.0'),
+                 ('enabled: false', 'enabled: true'), ('seed: 0\n      position_std: 0.0',
+                                                       'seed: 5\n      position_std: 0.02'),
+                 ('attitude_std: 0.0', 'attitude_std: 0.004'),
+                 ('linear_velocity_std: 0.0', 'linear_velocity_std: 0.01'),
+                 ('angular_velocity_std: 0.0', 'angular_velocity_std: 0.004'))
+    paths = {'guidance': base / 'larc_guidance.yaml', 'sim': base / 'auv_sim.yaml',
+             'controller': base / 'larc_dynamics_ctrl.yaml'}
+    paths['guidance'].write_text(guidance)
+    paths['sim'].write_text(sim)
+    shutil.copy(CONFIG / 'larc_dynamics_ctrl.yaml', paths['controller'])
+    return paths
+
+
+def settings(configs: dict[str, Path], **options: object) -> TrialSettings:
+    """Return a trial on the 30 s route: delay 2 steps, lag 0.05 s, 0.4 m off the route."""
+    return replace(TrialSettings(sim_config=configs['sim'], guidance_config=configs['guidance'],
+                                 controller_config=configs['controller'],
+                                 command_delay_steps=2, actuator_time_constant=0.05,
+                                 sim_overrides={'initial_eta': [0.3, -0.2, 0.55, 0.0,
+                                                                0.05]}),
+                   **options)
+
+
+def trial(result: TrialResult) -> Trial:
+    assert result.trial is not None
+    return result.trial
+
+
+def assert_same_flight(mine: TrialResult, theirs: TrialResult) -> None:
+    assert mine.saturated_steps == theirs.saturated_steps
+    assert mine.steps == theirs.steps
+    for name in ARRAYS:
+        a, b = getattr(trial(mine), name), getattr(trial(theirs), name)
+        assert a.shape == b.shape, name
+        assert np.array_equal(a.view(np.int64), b.view(np.int64)), name  # bits, signs too
+    assert trial(mine).has_feedforward == trial(theirs).has_feedforward
+
+
+@pytest.fixture(scope='module')
+def objects(configs: dict[str, Path]) -> dict[str, TrialResult]:
+    """ARC, LARC k = 1 (learned from that ARC) and RC, flown through the objects."""
+    arc = run_trial(settings(configs), collect=True, loop='objects')
+    trajectory = load_trial_inputs(settings(configs)).trajectory
+    profile, _ = learn_from_trial(trial(arc), trajectory, None, gain=DEFAULT_GAIN,
+                                  q_filter=QFilter('unity'), dt=0.01, window=(5.0, 25.0))
+    larc = run_trial(settings(configs, profile=profile), collect=True, loop='objects')
+    rc = run_trial(settings(configs, controller_type='rc'), collect=True, loop='objects')
+    return {'arc': arc, 'larc': larc, 'rc': rc, 'profile': profile}
+
+
+@pytest.mark.parametrize('backend', BACKENDS)
+def test_the_kernel_flies_arc_larc_and_rc_as_the_objects_do(
+        configs: dict[str, Path], objects: dict, backend: str) -> None:
+    kernels.use(backend)
+    assert objects['arc'].saturated_steps != (0, 0, 0)  # the clip and the bound are reached
+    assert np.any(trial(objects['larc']).feedforward != 0.0)
+    for name, options in (('arc', {}), ('larc', {'profile': objects['profile']}),
+                          ('rc', {'controller_type': 'rc'})):
+        flown = run_trial(settings(configs, **options), collect=True, loop='kernel')
+        assert_same_flight(flown, objects[name])
+    # Without collecting, the same flight and nothing kept.
+    bare = run_trial(settings(configs), loop='kernel')
+    assert bare.trial is None and bare.saturated_steps == objects['arc'].saturated_steps
+
+
+def test_a_profile_on_a_grid_not_uniform_is_looked_up_as_the_object_does(
+        configs: dict[str, Path], objects: dict) -> None:
+    learned: FeedforwardProfile = objects['profile']
+    times = learned.times.copy()
+    times[1::2] += 0.003  # not uniform: bisection, not division
+    profile = FeedforwardProfile(times, learned.offsets, learned.metadata)
+    assert not profile.kernel_terms()[2]
+    by_objects = run_trial(settings(configs, profile=profile), collect=True, loop='objects')
+    assert_same_flight(run_trial(settings(configs, profile=profile), collect=True,
+                                 loop='kernel'), by_objects)
+
+
+def test_auto_flies_the_kernel_only_compiled(configs: dict[str, Path], objects: dict,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = []
+    fly = kernel_flight.fly
+    monkeypatch.setattr(kernel_flight, 'fly', lambda *a: calls.append(1) or fly(*a))
+    assert_same_flight(run_trial(settings(configs), collect=True), objects['arc'])
+    assert not calls  # interpreted: the objects
+    run_trial(settings(configs), collect=True, loop='kernel')
+    assert calls == [1]
+
+
+def test_a_flight_off_the_usual_path_is_flown_again_by_the_objects(
+        configs: dict[str, Path], monkeypatch: pytest.MonkeyPatch) -> None:
+    # A vehicle that leaves the model's domain 2 m from the cage's axis: the kernel stops at
+    # that step, and the objects fly the trial again and raise what they always raise.
+    in_domain = plant_module.in_domain
+    monkeypatch.setattr(plant_module, 'in_domain',
+                        lambda x: x[0] ** 2 + x[1] ** 2 < 4.0 and in_domain(x))
+    returned = []
+    fly = kernel_flight.fly
+    monkeypatch.setattr(kernel_flight, 'fly', lambda *a: returned.append(fly(*a)))
+    with pytest.raises(PlantError) as by_objects:
+        run_trial(settings(configs), collect=True, loop='objects')
+    with pytest.raises(PlantError) as by_kernel:
+        run_trial(settings(configs), collect=True, loop='kernel')
+    assert returned == [None]
+    assert str(by_kernel.value) == str(by_objects.value)
+    assert 'left the model domain' in str(by_kernel.value)
+
+
+def test_the_kernel_flies_only_what_it_supports(configs: dict[str, Path],
+                                                objects: dict) -> None:
+    inputs = load_trial_inputs(settings(configs, controller_type='pid'))
+    pid = controller_from_config(inputs.controller)
+    assert 'PID' in kernel_flight.supports(pid)
+    with pytest.raises(ValueError, match='loop=kernel: the PID law'):
+        run_trial(settings(configs, controller_type='pid'), collect=True, loop='kernel')
+    known = load_trial_inputs(settings(configs, latency_known=True))
+    assert 'predictor' in kernel_flight.supports(controller_from_config(known.controller))
+    with pytest.raises(ValueError, match="unknown loop 'fast'"):
+        run_trial(settings(configs), loop='fast')
+    # An object already used is refused, not flown from where it stands.
+    inputs = load_trial_inputs(settings(configs))
+    plant = build_plant(inputs.sim)
+    plant.step(0.0, 0.0, 0.0)
+    guidance = FfcLosGuidance(inputs.gains, inputs.trajectory.trajectory_id)
+    with pytest.raises(ValueError, match='objects as built'):
+        kernel_flight.fly(plant, build_noise(inputs.sim), guidance,
+                          controller_from_config(inputs.controller), 1, [0.0, 0.01],
+                          [0.0, 0.01], np.zeros((2, kernel_flight.REFERENCE_COLUMNS)))
