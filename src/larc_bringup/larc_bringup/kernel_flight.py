@@ -85,8 +85,8 @@ def reference_rows(samples: ReferenceSample) -> np.ndarray:
 
 
 def fly(plant: Plant, noise: OdometryNoise | None, guidance: FfcLosGuidance,
-        controller: DynamicController, steps: int, odometry_t: Sequence[float],
-        step_t: Sequence[float], references: np.ndarray) -> KernelFlight | None:
+        controller: DynamicController, steps: int, odometry_t: Any, step_t: Any,
+        references: np.ndarray) -> KernelFlight | None:
     """
     Fly ``steps`` steps from the objects' initial states; None if a step leaves the usual path.
 

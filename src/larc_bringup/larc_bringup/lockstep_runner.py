@@ -151,7 +151,9 @@ def run_trial(settings: TrialSettings,
     start = time.perf_counter()
     # Before the recorder opens its bag: nothing is written if the route cannot be sampled.
     references = route_references(trajectory)
-    stamps = [stamp_ns(t) for t in plant.step_times(steps)]
+    # stamp_ns of every step's time, on lanes (the same rounding, half to even).
+    ns = LANES.round(np.array(plant.step_times(steps)) * NS_PER_S)
+    stamps: list[int] = ns.tolist()
     references.prepare(stamps)
     record_s = 0.0
     recorder = None
@@ -175,15 +177,13 @@ def run_trial(settings: TrialSettings,
             and kernel_flight.supports(controller) is None:
         flown = kernel_flight.fly(
             plant, noise, guidance, controller, steps,
-            [seconds_from_sec_nanosec(*divmod(ns, NS_PER_S)) for ns in stamps],
-            [ns * 1e-9 for ns in stamps],
+            seconds_from_sec_nanosec(ns // NS_PER_S, ns % NS_PER_S, LANES), ns * 1e-9,
             kernel_flight.reference_rows(references.received_lanes(stamps)))
         if flown is not None:
             trial = None
             if collect:
                 trial = trial_from_arrays(
-                    np.array(stamps, dtype=np.int64), flown.received,
-                    np.array(stamps, dtype=np.int64), references.recorded_lanes(stamps),
+                    ns, flown.received, ns, references.recorded_lanes(stamps),
                     list(zip(stamps, map(tuple, flown.feedforward.tolist()), strict=True)),
                     source=IN_MEMORY_SOURCE, duration=trajectory.duration)
             return TrialResult(bag=None, steps=steps, simulated_s=trajectory.duration,
@@ -357,8 +357,9 @@ class RouteReferences:
     asked for without that is prepared alone. Either way a table serves bit for bit what the
     uncached round trips (:func:`reference_at`, :func:`received_reference`) give.
 
-    Memory: the received references guidance reads are kept as samples, about 0.9 kB each,
-    53 MB for a 600 s route at dt = 0.01 s; the recorded ones, which only a trial's build
+    Memory: the received references are kept as arrays (6 MB for a 600 s route at
+    dt = 0.01 s), and as samples, about 0.9 kB each (53 MB), once a flight through the
+    objects asks for one (:meth:`received`); the recorded ones, which only a trial's build
     reads (:meth:`recorded_lanes`), as arrays, 6 MB.
     """
 
@@ -368,6 +369,7 @@ class RouteReferences:
         self._received: dict[int, ReferenceSample] = {}
         self._row: dict[int, int] = {}  # stamp -> its row in the blocks' lanes, end to end
         self._blocks: list[ReferenceSample] = []  # received, one per prepare(), as lanes
+        self._block_stamps: list[list[int]] = []  # the stamps of each block, in its order
         self._starts: list[int] = []  # the first row of each block
         self._recorded: list[ReferenceSample | None] = []  # each block's, once asked for
 
@@ -385,16 +387,18 @@ class RouteReferences:
         if len(missing) < _FEW:
             samples = [reference_at(trajectory, ns) for ns in missing]
             lanes = stack_samples(samples)
+            self._received.update(zip(missing, samples, strict=True))
         else:
             # min(ns * 1e-9, duration), reference_at's trial time, for every stamp at once.
             times = np.minimum(np.array(missing, dtype=np.int64) * 1e-9, trajectory.duration)
             lanes = full_samples(received_reference(trajectory.sample(times, LANES), LANES),
                                  len(missing))
-            samples = unstack_samples(lanes, len(missing))
+            # Its samples are made when a flight first asks for one (received()): a flight
+            # as one kernel reads the lanes only (received_lanes()).
         first = len(row)
         row.update((ns, first + k) for k, ns in enumerate(missing))
-        self._received.update(zip(missing, samples, strict=True))
         self._blocks.append(lanes)
+        self._block_stamps.append(missing)
         self._starts.append(first)
         self._recorded.append(None)
 
@@ -402,7 +406,15 @@ class RouteReferences:
         """Return the reference guidance reads at ROS time ``ns`` (:func:`reference_at`)."""
         sample = self._received.get(ns)
         if sample is None:
-            self.prepare((ns,))
+            row = self._row.get(ns)
+            if row is None:
+                self.prepare((ns,))
+            else:  # the samples of its block, all at once
+                block = bisect_right(self._starts, row) - 1
+                stamps = self._block_stamps[block]
+                self._received.update(zip(stamps, unstack_samples(self._blocks[block],
+                                                                  len(stamps)),
+                                          strict=True))
             sample = self._received[ns]
         return sample
 

@@ -245,8 +245,10 @@ def register() -> None:
 
 def check(samples: int = 20000) -> str | None:
     """
-    Compare compiled :func:`hypot` and :func:`remainder` with ``math``'s; None if equal.
+    Compare the compiled math with ``math``'s; None if it gives the same values.
 
+    The compiled :func:`hypot` and :func:`remainder`, and numba's ``atan``, ``atan2`` and
+    ``log`` (which the kernels and the compiled lanes of :mod:`larc_common.lanes` call).
     ``samples`` draws per arity, of mixed magnitudes, signed zeros, subnormals, inf and NaN,
     and ties of ``remainder``; returns the first difference, in one line, otherwise.
     """
@@ -269,8 +271,14 @@ def check(samples: int = 20000) -> str | None:
                 out[i] = hypot(a, b, c)
             elif arity == 4:
                 out[i] = hypot(a, b, c, d)
-            else:
+            elif arity == 0:
                 out[i] = remainder(a, b)
+            elif arity == -1:
+                out[i] = math.atan(a)
+            elif arity == -2:
+                out[i] = math.atan2(a, b)
+            else:
+                out[i] = math.log(abs(a)) if abs(a) > 0.0 else math.nan
         return out
 
     rng = random.Random(20261217)
@@ -300,16 +308,24 @@ def check(samples: int = 20000) -> str | None:
     for arity, reference in ((2, lambda r: math.hypot(r[0], r[1])),
                              (3, lambda r: math.hypot(r[0], r[1], r[2])),
                              (4, lambda r: math.hypot(*r)),
-                             (0, _remainder_or_nan)):
+                             (0, _remainder_or_nan),
+                             (-1, lambda r: math.atan(r[0])),
+                             (-2, lambda r: math.atan2(r[0], r[1])),
+                             (-3, lambda r: math.log(abs(r[0])) if abs(r[0]) > 0.0
+                              else math.nan)):
         got = compiled(values, arity).tolist()
         for row, value in zip(rows, got, strict=True):
             want = reference(row)
             if not (value == want or (value != value and want != want)) or \
                     math.copysign(1.0, value) != math.copysign(1.0, want):
-                name = 'remainder' if arity == 0 else f'hypot of {arity}'
+                name = _CHECKED[arity]
                 return (f'compiled {name} gives {value!r} for {row[:max(arity, 2)]!r}, '
                         f'this Python {want!r}')
     return None
+
+
+_CHECKED = {2: 'hypot of 2', 3: 'hypot of 3', 4: 'hypot of 4', 0: 'remainder', -1: 'atan',
+            -2: 'atan2', -3: 'log'}
 
 
 def _remainder_or_nan(row: list[float]) -> float:

@@ -13,7 +13,9 @@ Bit for bit: ``+ - * /`` are IEEE operations in both. NumPy's float64 ``sin``, `
 ``sqrt`` return ``math``'s values on the machines this project runs on (a test checks it:
 ``test_lanes.py``); its ``arctan2``, ``hypot``, ``arctan`` and ``log`` do not (a few in
 10^4 to 10^2 of arguments differ in the last bit), so :data:`LANES` computes those with
-``math``, lane by lane, which costs about 0.1 us a lane.
+``math``, lane by lane, which costs about 0.1 us a lane; with the compiled kernels
+(:mod:`larc_common.kernels`) those lanes run compiled, as do the lanes of
+:func:`wrap_to_pi`, checked against ``math`` (:func:`larc_common.cpython_math.check`).
 """
 
 from __future__ import annotations
@@ -97,12 +99,49 @@ def _lanewise(function: Callable[..., float]) -> Callable[..., np.ndarray]:
     def apply(*arrays: Any) -> np.ndarray:
         columns = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in arrays))
         shape = columns[0].shape
+        code = _COMPILED_LANES.get((function, len(columns)))
+        if code is not None and kernels.backend() == 'compiled' and not (
+                function is math.log and not np.all(columns[0] > 0.0)):
+            # The same function compiled (cpython_math.check compares them with math's);
+            # a log outside its domain goes to math, which raises.
+            flat = [np.ascontiguousarray(c.ravel()) for c in columns]
+            flat += [flat[0]] * (4 - len(flat))
+            return _math_lanes(code, flat[0], flat[1], flat[2], flat[3]).reshape(shape)
         lists = [c.ravel().tolist() for c in columns]
         values = [function(*args) for args in zip(*lists, strict=True)]
         return np.array(values, dtype=float).reshape(shape)
     apply.__name__ = function.__name__
     apply.__doc__ = f'``math.{function.__name__}`` lane by lane (NumPy differs in last bits).'
     return apply
+
+
+_COMPILED_LANES = {(math.atan, 1): 1, (math.atan2, 2): 2, (math.hypot, 2): 3,
+                   (math.hypot, 3): 4, (math.hypot, 4): 5, (math.log, 1): 6,
+                   (wrap_to_pi, 1): 7}
+"""The functions :func:`_math_lanes` computes, by function and arity: its ``code``."""
+
+
+@kernels.entry
+def _math_lanes(code: int, a: np.ndarray, b: np.ndarray, c: np.ndarray,
+                d: np.ndarray) -> np.ndarray:
+    """Return the function of ``code`` (:data:`_COMPILED_LANES`) of the lanes (a kernel)."""
+    out = np.empty(a.shape[0])
+    for i in range(a.shape[0]):
+        if code == 1:
+            out[i] = math.atan(a[i])
+        elif code == 2:
+            out[i] = math.atan2(a[i], b[i])
+        elif code == 3:
+            out[i] = cpython_math.hypot(a[i], b[i])
+        elif code == 4:
+            out[i] = cpython_math.hypot(a[i], b[i], c[i])
+        elif code == 5:
+            out[i] = cpython_math.hypot(a[i], b[i], c[i], d[i])
+        elif code == 6:
+            out[i] = math.log(a[i])
+        else:
+            out[i] = wrap_to_pi(a[i])
+    return out
 
 
 def _each_lane(function: Callable[..., float], *values: Any, where: Any = True) -> np.ndarray:

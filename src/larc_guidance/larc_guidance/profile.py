@@ -91,8 +91,9 @@ class FeedforwardProfile:
         self.times = times
         self.offsets = offsets
         self.metadata = metadata
-        self._t = times.tolist()
-        self._rows = [tuple(row) for row in offsets.tolist()]
+        # As floats and tuples for the lookups of one step, made at the first (a flight as
+        # one kernel reads the arrays: kernel_terms()).
+        self._lists: tuple[list[float], list[tuple[float, ...]]] | None = None
         spacing = float(steps.mean())
         self._uniform = bool(np.allclose(steps, spacing, rtol=1e-9, atol=1e-12))
         self._t0, self._dt = float(times[0]), spacing
@@ -104,15 +105,24 @@ class FeedforwardProfile:
 
     def _segment(self, t: float) -> int:
         """Return the index of the grid segment holding ``t``, or -1 outside the grid."""
-        return profile_segment(self._t, self._uniform, self._t0, self._dt, t)
+        return profile_segment(self._grid()[0], self._uniform, self._t0, self._dt, t)
 
     def offset_at(self, t: float) -> tuple[float, float, float]:
         """Return ``eta_ILC(t)`` [m] (along, cross, normal), zero outside the profile."""
-        return profile_offset(self._t, self._rows, self._segment(t), t)
+        times, rows = self._grid()
+        return profile_offset(times, rows, self._segment(t), t)
 
     def rate_at(self, t: float) -> tuple[float, float, float]:
         """Return ``d eta_ILC / dt`` at ``t`` [m/s]: the slope of the interpolated segment."""
-        return profile_rate(self._t, self._rows, self._segment(t))
+        times, rows = self._grid()
+        return profile_rate(times, rows, self._segment(t))
+
+    def _grid(self) -> tuple[list[float], list[tuple[float, ...]]]:
+        lists = self._lists
+        if lists is None:
+            lists = self._lists = (self.times.tolist(),
+                                   [tuple(row) for row in self.offsets.tolist()])
+        return lists
 
     def kernel_terms(self) -> tuple[np.ndarray, np.ndarray, bool, float, float]:
         """
