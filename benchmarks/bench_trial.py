@@ -4,9 +4,10 @@ Wall time of one 600 s trial of the embedded runner and of the learner on its ba
 The trial is timed with and without recording, each the best of ``--repeats`` runs (the
 machine may be shared). Prints figures; asserts nothing. Run with
 ``.venv/bin/python benchmarks/bench_trial.py [--compression zstd] [--repeats N] [--no-bag]
-[--collect]`` (MCAP chunk compression; ``--no-bag`` times only the trial without a bag, what
-a Monte Carlo campaign flies; ``--collect`` keeps each trial in memory, as it does; the
-first trial of the process, the only one that samples the route, is reported apart), or
+[--collect] [--kernels K] [--loop L]`` (MCAP chunk compression; ``--no-bag`` times only the
+trial without a bag, what a Monte Carlo campaign flies; ``--collect`` keeps each trial in
+memory, as it does; ``--kernels`` and ``--loop`` as for ``run_trial``; the first trial of the
+process, the only one that samples the route, is reported apart), or
 with ``--campaign`` for the flights of one Monte Carlo trial on the seed's route, each with
 ``collect`` as ``montecarlo.sh`` flies them: ARC, LARC k = 1 on the profile learned in
 memory from ARC's trial, RC and PID, then ARC and LARC k = 1 again (the first flight of a
@@ -24,7 +25,7 @@ import time
 from ilc_learner.learning import learn, learn_from_trial
 from ilc_learner.trial import read_trial, Trial
 from ilc_learner.update import DEFAULT_GAIN, QFilter
-from larc_bringup.lockstep_runner import run_trial
+from larc_bringup.lockstep_runner import LOOPS, run_trial
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
 from larc_common import kernels
 from mcap.reader import make_reader
@@ -49,8 +50,12 @@ def main() -> None:
                         default='interpreted',
                         help="the cores' backend (larc_common.kernels; default "
                              'interpreted)')
+    parser.add_argument('--loop', choices=LOOPS, default='auto',
+                        help="run_trial's loop: auto (one kernel when compiled), objects or "
+                             'kernel (default auto)')
     args = parser.parse_args()
-    print(f'kernels: {kernels.use(args.kernels)}')
+    print(f'kernels: {kernels.use(args.kernels)}, loop: {args.loop}')
+    loop = args.loop
     compression = args.compression
     settings = dict(sim_config=CONFIG / 'auv_sim.yaml',
                     guidance_config=CONFIG / 'larc_guidance.yaml',
@@ -61,7 +66,8 @@ def main() -> None:
     # The first flight of a process on a route samples it; the others take its references
     # from the route's table (lockstep_runner.RouteReferences), so both are reported.
     first, *others = [run_trial(TrialSettings(**settings),  # type: ignore[arg-type]
-                                collect=args.collect) for _ in range(max(2, args.repeats))]
+                                collect=args.collect, loop=loop)
+                      for _ in range(max(2, args.repeats))]
     bare = min(others, key=lambda result: result.wall_s)
     print(f'600 s trial, no bag, first on the route: {first.wall_s:6.2f} s')
     print(f'600 s trial, no bag:      {bare.wall_s:6.2f} s  '
@@ -74,7 +80,7 @@ def main() -> None:
         recorded = min((run_trial(TrialSettings(bag=bag, compression=compression,
                                                 overwrite=True,
                                                 **settings),  # type: ignore[arg-type]
-                                  collect=args.collect)
+                                  collect=args.collect, loop=loop)
                         for _ in range(args.repeats)), key=lambda result: result.wall_s)
         print(f'600 s trial, full bag:    {recorded.wall_s:6.2f} s  '
               f'({recorded.real_time_factor:5.0f}x real time); recording '

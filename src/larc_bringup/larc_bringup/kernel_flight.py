@@ -65,6 +65,43 @@ class KernelFlight:
     received: np.ndarray
     feedforward: np.ndarray
     saturated_steps: tuple[int, int, int]
+    recorded: Recorded | None = None
+
+
+@dataclass(frozen=True)
+class Recorded:
+    """
+    Per step, what a flight's messages carry besides the odometry read and the feedforward.
+
+    Attributes
+    ----------
+    measured
+        The odometry the simulator published: ``eta + nu``, shape (steps + 1, 10).
+    guidance
+        ``u_d, q_d, r_d``, their rates, the path error (3), ``theta_e``, ``psi_e``,
+        ``theta_los``, ``psi_los``: shape (steps + 1, 13).
+    command
+        The saturated command [N, N m, N m], shape (steps + 1, 3).
+    flags
+        Each actuator saturated, the feedforward off (0 or 1), then the saturated steps
+        so far per actuator: shape (steps + 1, 7).
+    estimates
+        Theta_hat and ``h_hat`` after the step (``DynamicController.estimates``), shape
+        (steps + 1, 12).
+    disturbance
+        ``tau_d`` at the step's time [N, N m], shape (steps + 1, 5).
+    newest
+        The newest time the controller has seen [s], shape (steps + 1,).
+
+    """
+
+    measured: np.ndarray
+    guidance: np.ndarray
+    command: np.ndarray
+    flags: np.ndarray
+    estimates: np.ndarray
+    disturbance: np.ndarray
+    newest: np.ndarray
 
 
 def supports(controller: DynamicController) -> str | None:
@@ -86,7 +123,7 @@ def reference_rows(samples: ReferenceSample) -> np.ndarray:
 
 def fly(plant: Plant, noise: OdometryNoise | None, guidance: FfcLosGuidance,
         controller: DynamicController, steps: int, odometry_t: Any, step_t: Any,
-        references: np.ndarray) -> KernelFlight | None:
+        references: np.ndarray, *, record: bool = False) -> KernelFlight | None:
     """
     Fly ``steps`` steps from the objects' initial states; None if a step leaves the usual path.
 
@@ -94,7 +131,8 @@ def fly(plant: Plant, noise: OdometryNoise | None, guidance: FfcLosGuidance,
     but ``noise`` is: its draws are taken for the whole flight. ``odometry_t`` and
     ``step_t`` [s] are, per step, the odometry's stamp as read back and the controller's
     step time (:func:`larc_bringup.lockstep_runner.as_received`); ``references`` the
-    reference guidance reads at each step (:func:`reference_rows`).
+    reference guidance reads at each step (:func:`reference_rows`). ``record`` keeps what
+    the flight's messages need (:attr:`KernelFlight.recorded`).
     """
     reason = supports(controller)
     if reason is not None:
@@ -142,6 +180,12 @@ def fly(plant: Plant, noise: OdometryNoise | None, guidance: FfcLosGuidance,
     feedforward = np.empty((steps + 1, 3))
     saturated = np.zeros(3, dtype=np.int64)
     x0 = tuple(float(v) for v in plant.eta + plant.nu)
+    rows = steps + 1 if record else 0  # nothing kept without record
+    recorded = Recorded(
+        measured=np.empty((rows, 10)), guidance=np.empty((rows, 13)),
+        command=np.empty((rows, 3)), flags=np.empty((rows, 7), dtype=np.int64),
+        estimates=np.empty((rows, 12)), disturbance=np.empty((rows, 5)),
+        newest=np.empty(rows))
     ended = _fly(
         steps, np.asarray(plant.step_times(steps), dtype=float),
         np.asarray(odometry_t, dtype=float), np.asarray(step_t, dtype=float),
@@ -155,12 +199,15 @@ def fly(plant: Plant, noise: OdometryNoise | None, guidance: FfcLosGuidance,
         float(controller.stale_timeout), _floats(controller.known.tau_max), law.adaptive,
         m, float(wb), float(bg), float(inv_delta), k_d, h0, h_max, float(gamma_p), nominal,
         _floats(filters),
-        channels[0], channels[1], channels[2], received, feedforward, saturated)
+        channels[0], channels[1], channels[2], received, feedforward, saturated, record,
+        *(recorded.measured, recorded.guidance, recorded.command, recorded.flags,
+          recorded.estimates, recorded.disturbance, recorded.newest))
     if ended >= 0:
         return None
     return KernelFlight(received=received, feedforward=feedforward,
                         saturated_steps=(int(saturated[0]), int(saturated[1]),
-                                         int(saturated[2])))
+                                         int(saturated[2])),
+                        recorded=recorded if record else None)
 
 
 def _floats(values: Any) -> Any:
@@ -189,11 +236,14 @@ def _fly(steps: int, times: Any, odometry_t: Any, step_t: Any, refs: Any,
          h_max: tuple[float, float, float], gamma_p: float, model: tuple[float, ...],
          filters: tuple[float, float, float, float, float, float],
          ch1: Any, ch2: Any, ch3: Any, received_out: Any, feedforward_out: Any,
-         saturated_out: Any) -> int:
+         saturated_out: Any, record: bool, measured_out: Any, guidance_out: Any,
+         command_out: Any, flags_out: Any, estimates_out: Any, disturbance_out: Any,
+         newest_out: Any) -> int:
     """
     Fly the steps, writing each step's received odometry and feedforward (a kernel).
 
-    Returns -1 when every step took the usual path, else the first step that did not.
+    With ``record``, also what its messages need (:class:`Recorded`). Returns -1 when every
+    step took the usual path, else the first step that did not.
     """
     sp, sa, sv, sw = levels
     a_f, m11, m55, m66, e_wb, e_bg = filters
@@ -225,6 +275,7 @@ def _fly(steps: int, times: Any, odometry_t: Any, step_t: Any, refs: Any,
         nu = (x[5], x[6], x[7], x[8], x[9])
         if has_noise:
             eta, nu = noisy(eta, nu, normals[k], sp, sa, sv, sw)
+        eta_measured = eta
         theta_r, psi_r = cv.received_attitude(eta[3], eta[4])
         eta = (eta[0], eta[1], eta[2], theta_r, psi_r)
         t_r = odometry_t[k]
@@ -263,6 +314,22 @@ def _fly(steps: int, times: Any, odometry_t: Any, step_t: Any, refs: Any,
         t_step = step_t[k]
         if t_step > newest:
             newest = t_step
+        if record:
+            for i in range(5):
+                measured_out[k, i] = eta_measured[i]
+                measured_out[k, 5 + i] = nu[i]
+            guidance_out[k, 0] = fu
+            guidance_out[k, 1] = fq
+            guidance_out[k, 2] = fr
+            guidance_out[k, 3] = ru
+            guidance_out[k, 4] = rq
+            guidance_out[k, 5] = rr
+            for i in range(3):
+                guidance_out[k, 6 + i] = command[3][i]
+            guidance_out[k, 9] = command[4]
+            guidance_out[k, 10] = command[5]
+            guidance_out[k, 11] = command[6]
+            guidance_out[k, 12] = command[7]
         if not (odometry_valid and setpoint_valid and newest - t_odom <= timeout
                 and newest - t_r <= timeout):
             return k
@@ -306,6 +373,26 @@ def _fly(steps: int, times: Any, odometry_t: Any, step_t: Any, refs: Any,
             saturated_out[1] += 1
         if s3:
             saturated_out[2] += 1
+        t = times[k]
+        d0 = disturbance_module.disturbance_value(d_active, d_onset, d_channels,
+                                                  d_amplitudes, d_frequencies, d_phases, t)
+        if record:
+            command_out[k, 0] = c1
+            command_out[k, 1] = c2
+            command_out[k, 2] = c3
+            flags_out[k, 0] = 1 if s1 else 0
+            flags_out[k, 1] = 1 if s2 else 0
+            flags_out[k, 2] = 1 if s3 else 0
+            flags_out[k, 3] = 1 if no_feedforward else 0
+            for i in range(3):
+                flags_out[k, 4 + i] = saturated_out[i]
+            for i in range(9):
+                estimates_out[k, i] = model[i]
+            for i in range(3):
+                estimates_out[k, 9 + i] = h[i]
+            for i in range(5):
+                disturbance_out[k, i] = d0[i]
+            newest_out[k] = newest
         if k == steps:
             break
         # The plant (Plant.step): the command given `delay` steps ago acts over this one.
@@ -317,9 +404,6 @@ def _fly(steps: int, times: Any, odometry_t: Any, step_t: Any, refs: Any,
             head = (head + 1) % delay
         else:
             acting = tau
-        t = times[k]
-        d0 = disturbance_module.disturbance_value(d_active, d_onset, d_channels,
-                                                  d_amplitudes, d_frequencies, d_phases, t)
         d1 = disturbance_module.disturbance_value(d_active, d_onset, d_channels,
                                                   d_amplitudes, d_frequencies, d_phases,
                                                   t + 0.5 * dt)

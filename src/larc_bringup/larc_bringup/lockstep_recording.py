@@ -18,6 +18,7 @@ from larc_common.stamps import NS_PER_S, stamp_ns, stamp_sec_nanosec
 from larc_common.state import VehicleState, Wrench5
 from larc_common.wire import OdometryWriter
 from larc_dynamics_ctrl.controller import (
+    ControllerStatus,
     ControlOutput,
     Decimator,
     DiagnosticThrottle,
@@ -25,7 +26,7 @@ from larc_dynamics_ctrl.controller import (
 )
 from larc_dynamics_ctrl.messages import diagnostics_msg
 from larc_guidance.ffc_los import GuidanceOutput
-from larc_guidance.messages import path_msg, ReferenceWriter
+from larc_guidance.messages import path_msg, ReferenceFields, ReferenceWriter
 from larc_guidance.trajectory import ReferenceSample, Trajectory
 from larc_recording.bag import BagRecorder
 
@@ -87,16 +88,21 @@ class LockstepRecorder:
         return self.bag.message_count
 
     def record_step(self, t: float, odometry: Sequence[VehicleState],
-                    reference: ReferenceSample, guidance: GuidanceOutput | None,
-                    output: ControlOutput | None, disturbance: Wrench5) -> None:
+                    reference: ReferenceSample | ReferenceFields,
+                    guidance: GuidanceOutput | None,
+                    output: ControlOutput | None, disturbance: Wrench5,
+                    controller: ControllerStatus | None = None) -> None:
         """
         Write the messages of the control step at ``t`` [s].
 
         ``odometry`` is what the simulator published at this step, in order (one state, or
         what the odometry faults released, each with its own stamp), ``reference`` the
-        reference sample, ``guidance`` and ``output`` the guidance and controller steps (None
-        when the step's own odometry did not go out on time, so neither stepped),
-        ``disturbance`` the applied ``tau_d`` [N, N m].
+        reference sample (or its message's fields), ``guidance`` and ``output`` the guidance
+        and controller steps (None when the step's own odometry did not go out on time, so
+        neither stepped),
+        ``disturbance`` the applied ``tau_d`` [N, N m]; ``controller`` the controller's
+        status after the step, if not the recorder's controller itself (a flight as one
+        kernel: :mod:`larc_bringup.kernel_flight`).
         """
         write = self.bag.write_raw
         stamp = stamp_ns(t)
@@ -124,7 +130,9 @@ class LockstepRecorder:
             command = output.command
             write(topics.WRENCH_COMMAND, wrench(sec, nanosec, command.tau1, 0.0, 0.0, 0.0,
                                                 command.tau2, command.tau3), stamp)
-        write(topics.REFERENCE, self._reference.encode_stamp(sec, nanosec, reference), stamp)
+        write(topics.REFERENCE, self._reference.encode_fields_stamp(sec, nanosec, reference)
+              if isinstance(reference, ReferenceFields)
+              else self._reference.encode_stamp(sec, nanosec, reference), stamp)
         g = guidance
         if g is not None:
             twist = self._twist.encode_stamp
@@ -143,7 +151,8 @@ class LockstepRecorder:
                   stamp)
         if output is None:
             return
-        controller = self._controller
+        if controller is None:
+            controller = self._controller
         if self._estimates is not None and self._estimates_gate.due(t):
             write(topics.PARAMETER_ESTIMATES, self._estimates.encode(controller.estimates()),
                   stamp)

@@ -41,10 +41,20 @@ from larc_common import conversions as cv
 from larc_common import kernels
 from larc_common.lanes import LANES, SCALAR
 from larc_common.stamps import NS_PER_S, seconds_from_sec_nanosec, stamp_ns, stamp_sec_nanosec
-from larc_common.state import Eta, Nu, VehicleState
+from larc_common.state import Eta, Nu, VehicleState, WrenchCommand
 from larc_dynamics_ctrl.config import controller_from_config
+from larc_dynamics_ctrl.controller import (
+    active_status,
+    ControlOutput,
+    diagnostic_values,
+    DynamicController,
+)
 from larc_guidance.ffc_los import FfcLosGuidance, GuidanceOutput
-from larc_guidance.messages import reference_fields, sample_from_reference_fields
+from larc_guidance.messages import (
+    reference_fields,
+    ReferenceFields,
+    sample_from_reference_fields,
+)
 from larc_guidance.trajectory import (
     concatenate_samples,
     full_samples,
@@ -152,7 +162,8 @@ def run_trial(settings: TrialSettings,
     # Before the recorder opens its bag: nothing is written if the route cannot be sampled.
     references = route_references(trajectory)
     # stamp_ns of every step's time, on lanes (the same rounding, half to even).
-    ns = LANES.round(np.array(plant.step_times(steps)) * NS_PER_S)
+    times = plant.step_times(steps)
+    ns = LANES.round(np.array(times) * NS_PER_S)
     stamps: list[int] = ns.tolist()
     references.prepare(stamps)
     record_s = 0.0
@@ -173,21 +184,36 @@ def run_trial(settings: TrialSettings,
     # Interpreted, the kernel's loop costs more than the objects' (arrays read element by
     # element): auto takes it only compiled.
     wanted = loop == 'kernel' or (loop == 'auto' and kernels.backend() == 'compiled')
-    if wanted and recorder is None and faults is None and progress is None \
+    if wanted and faults is None and progress is None \
             and kernel_flight.supports(controller) is None:
+        odometry_t: np.ndarray = seconds_from_sec_nanosec(  # type: ignore[assignment]
+            ns // NS_PER_S, ns % NS_PER_S, LANES)
+        received_lanes = references.received_lanes(stamps)
         flown = kernel_flight.fly(
-            plant, noise, guidance, controller, steps,
-            seconds_from_sec_nanosec(ns // NS_PER_S, ns % NS_PER_S, LANES), ns * 1e-9,
-            kernel_flight.reference_rows(references.received_lanes(stamps)))
+            plant, noise, guidance, controller, steps, odometry_t, ns * 1e-9,
+            kernel_flight.reference_rows(received_lanes), record=recorder is not None)
         if flown is not None:
+            written = None
+            if recorder is not None:
+                t_rec = time.perf_counter()
+                try:
+                    _record_kernel_flight(recorder, flown, times, odometry_t.tolist(),
+                                          received_lanes, controller)
+                except BaseException:
+                    recorder.abort()
+                    raise
+                written = recorder.close()
+                record_s = time.perf_counter() - t_rec
             trial = None
             if collect:
+                source = IN_MEMORY_SOURCE if settings.bag is None else str(settings.bag)
                 trial = trial_from_arrays(
                     ns, flown.received, ns, references.recorded_lanes(stamps),
                     list(zip(stamps, map(tuple, flown.feedforward.tolist()), strict=True)),
-                    source=IN_MEMORY_SOURCE, duration=trajectory.duration)
-            return TrialResult(bag=None, steps=steps, simulated_s=trajectory.duration,
-                               wall_s=time.perf_counter() - start, record_s=0.0, messages=0,
+                    source=source, duration=trajectory.duration)
+            return TrialResult(bag=written, steps=steps, simulated_s=trajectory.duration,
+                               wall_s=time.perf_counter() - start, record_s=record_s,
+                               messages=0 if recorder is None else recorder.message_count,
                                saturated_steps=flown.saturated_steps, trial=trial)
         # A step off the usual path: the objects fly the trial from its start, and handle
         # that step as always (the noise drawn again from its seed).
@@ -249,6 +275,78 @@ def run_trial(settings: TrialSettings,
                        messages=0 if recorder is None else recorder.message_count,
                        saturated_steps=(counts[0], counts[1], counts[2]),
                        faults=None if faults is None else faults.counts, trial=trial)
+
+
+def _record_kernel_flight(recorder: LockstepRecorder, flown: kernel_flight.KernelFlight,
+                          times: Sequence[float], odometry_t: Sequence[float],
+                          references: ReferenceSample, controller: DynamicController) -> None:
+    """
+    Write a flight flown as one kernel, step by step, as the objects' loop writes it.
+
+    ``references``: the references guidance read at the steps, as lanes; their messages'
+    fields are computed on the lanes at once (:mod:`larc_common.lanes`: the same bits).
+    """
+    recorded = flown.recorded
+    assert recorded is not None
+    status = _StatusAt(controller, recorded, odometry_t)
+    # Column by column: a list per column, not one per step, keeps the garbage collector
+    # from walking 60 000 new lists (it doubled the cost of the conversion).
+    columns = [np.ascontiguousarray(array.T).tolist() for array in (
+        recorded.measured, recorded.guidance, flown.feedforward, recorded.command,
+        recorded.flags[:, :4], recorded.disturbance)]
+    count = len(times)
+    transform, velocity, acceleration = (
+        zip(*(np.broadcast_to(c, (count,)).tolist() for c in field), strict=True)
+        for field in reference_fields(references, LANES))
+    fields = map(ReferenceFields, transform, velocity, acceleration,
+                 np.broadcast_to(references.t, (count,)).tolist())
+    rows = zip(times, fields, odometry_t, *(column for array in columns for column in array),
+               strict=True)
+    for k, (t, reference, t_odom, x, y, z, theta, psi, u, v, w, q, r, u_d, q_d, r_d, du_d, dq_d,
+            dr_d, e_x, e_y, e_z, theta_e, psi_e, theta_los, psi_los, f_x, f_y, f_z, c1, c2,
+            c3, s1, s2, s3, no_feedforward, d_u, d_v, d_w, d_q, d_r) in enumerate(rows):
+        saturated = (s1 == 1, s2 == 1, s3 == 1)
+        level, message = active_status(*saturated, no_feedforward == 1)
+        command = WrenchCommand(c1, c2, c3)
+        status.at(k, command)
+        recorder.record_step(
+            t, (VehicleState(t, (x, y, z, theta, psi), (u, v, w, q, r)),),
+            reference,
+            GuidanceOutput(t_odom, u_d, q_d, r_d, du_d, dq_d, dr_d, (e_x, e_y, e_z),
+                           (f_x, f_y, f_z), theta_e, psi_e, theta_los, psi_los),
+            ControlOutput(t_odom, command, saturated, True, level, message),
+            (d_u, d_v, d_w, d_q, d_r), status)
+
+
+class _StatusAt:
+    """The controller's status after one step of a flight flown as one kernel."""
+
+    def __init__(self, controller: DynamicController, recorded: kernel_flight.Recorded,
+                 odometry_t: Sequence[float]) -> None:
+        self._controller = controller
+        self._recorded = recorded
+        self._odometry_t = odometry_t
+        self._k = 0
+        self._command = ZERO_COMMAND
+
+    def at(self, k: int, command: WrenchCommand) -> None:
+        """Stand for the status after step ``k``, whose command was ``command``."""
+        self._k, self._command = k, command
+
+    def estimates(self) -> tuple[float, ...]:
+        """Return :meth:`DynamicController.estimates` after the step."""
+        return tuple(self._recorded.estimates[self._k].tolist())
+
+    def diagnostic_values(self, t: float) -> list[tuple[str, str]]:
+        """Return :meth:`DynamicController.diagnostic_values` after the step, at ``t``."""
+        recorded, k, controller = self._recorded, self._k, self._controller
+        # The usual path: every input stamped with the step's odometry, no zero wrench, no
+        # reset.
+        t_input = self._odometry_t[k]
+        return diagnostic_values(
+            controller.controller_type, max(float(recorded.newest[k]), t), t_input, t_input,
+            t_input, controller.stale_timeout, recorded.flags[k, 4:7].tolist(), 0, 0,
+            self._command)
 
 
 IN_MEMORY_SOURCE = 'the in-memory trial (no bag)'

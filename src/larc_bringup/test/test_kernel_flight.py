@@ -6,6 +6,7 @@ command delay of two steps and an actuator lag, started 0.4 m off the route: eve
 the loop the campaign's draws reach.
 """
 
+from collections import Counter
 from dataclasses import replace
 from pathlib import Path
 import shutil
@@ -19,7 +20,7 @@ from ilc_learner.update import DEFAULT_GAIN, QFilter
 from larc_bringup import kernel_flight
 from larc_bringup.lockstep_runner import run_trial, TrialResult
 from larc_bringup.trial_inputs import load_trial_inputs, TrialSettings
-from larc_common import kernels
+from larc_common import kernels, topics
 from larc_dynamics_ctrl.config import controller_from_config
 from larc_guidance.ffc_los import FfcLosGuidance
 from larc_guidance.profile import FeedforwardProfile
@@ -128,7 +129,7 @@ def test_auto_flies_the_kernel_only_compiled(configs: dict[str, Path], objects: 
                                              monkeypatch: pytest.MonkeyPatch) -> None:
     calls = []
     fly = kernel_flight.fly
-    monkeypatch.setattr(kernel_flight, 'fly', lambda *a: calls.append(1) or fly(*a))
+    monkeypatch.setattr(kernel_flight, 'fly', lambda *a, **kw: calls.append(1) or fly(*a, **kw))
     assert_same_flight(run_trial(settings(configs), collect=True), objects['arc'])
     assert not calls  # interpreted: the objects
     run_trial(settings(configs), collect=True, loop='kernel')
@@ -136,7 +137,7 @@ def test_auto_flies_the_kernel_only_compiled(configs: dict[str, Path], objects: 
 
 
 def test_a_flight_off_the_usual_path_is_flown_again_by_the_objects(
-        configs: dict[str, Path], monkeypatch: pytest.MonkeyPatch) -> None:
+        configs: dict[str, Path], monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     # A vehicle that leaves the model's domain 2 m from the cage's axis: the kernel stops at
     # that step, and the objects fly the trial again and raise what they always raise.
     in_domain = plant_module.in_domain
@@ -144,7 +145,7 @@ def test_a_flight_off_the_usual_path_is_flown_again_by_the_objects(
                         lambda x: x[0] ** 2 + x[1] ** 2 < 4.0 and in_domain(x))
     returned = []
     fly = kernel_flight.fly
-    monkeypatch.setattr(kernel_flight, 'fly', lambda *a: returned.append(fly(*a)))
+    monkeypatch.setattr(kernel_flight, 'fly', lambda *a, **kw: returned.append(fly(*a, **kw)))
     with pytest.raises(PlantError) as by_objects:
         run_trial(settings(configs), collect=True, loop='objects')
     with pytest.raises(PlantError) as by_kernel:
@@ -152,6 +153,11 @@ def test_a_flight_off_the_usual_path_is_flown_again_by_the_objects(
     assert returned == [None]
     assert str(by_kernel.value) == str(by_objects.value)
     assert 'left the model domain' in str(by_kernel.value)
+    # With a bag: the objects record the steps and remove the partial bag, as always.
+    bag = tmp_path / 'arc'
+    with pytest.raises(PlantError, match='left the model domain'):
+        run_trial(settings(configs, bag=bag), loop='kernel')
+    assert returned == [None, None] and not bag.exists()
 
 
 def test_the_kernel_flies_only_what_it_supports(configs: dict[str, Path],
@@ -174,3 +180,37 @@ def test_the_kernel_flies_only_what_it_supports(configs: dict[str, Path],
         kernel_flight.fly(plant, build_noise(inputs.sim), guidance,
                           controller_from_config(inputs.controller), 1, [0.0, 0.01],
                           [0.0, 0.01], np.zeros((2, kernel_flight.REFERENCE_COLUMNS)))
+
+
+def bag_messages(bag: Path) -> list[tuple[str, int, bytes]]:
+    """Return every message of the bag: topic, log time [ns] and CDR bytes, in file order."""
+    from mcap.reader import make_reader
+    messages = []
+    for file in sorted(bag.glob('*.mcap')):
+        with file.open('rb') as stream:
+            for _, channel, message in make_reader(stream).iter_messages():
+                messages.append((channel.topic, message.log_time, bytes(message.data)))
+    return messages
+
+
+@pytest.mark.parametrize('backend', BACKENDS)
+def test_a_flight_as_one_kernel_writes_the_objects_bag_byte_for_byte(
+        configs: dict[str, Path], objects: dict, tmp_path: Path, backend: str) -> None:
+    kernels.use(backend)
+    for name, options in (('arc', {}), ('larc', {'profile': objects['profile']}),
+                          ('rc', {'controller_type': 'rc'})):
+        by_objects = run_trial(settings(configs, bag=tmp_path / f'{name}_objects', **options),
+                               collect=True, loop='objects')
+        by_kernel = run_trial(settings(configs, bag=tmp_path / f'{name}_kernel', **options),
+                              collect=True, loop='kernel')
+        assert by_kernel.bag is not None and by_objects.bag is not None
+        assert by_kernel.messages == by_objects.messages > 10 * by_kernel.steps
+        mine, theirs = bag_messages(by_kernel.bag), bag_messages(by_objects.bag)
+        assert len(mine) == by_kernel.messages
+        counts = Counter(topic.lstrip('/') for topic, _, _ in mine)
+        # The status topics too: throttled diagnostics, decimated estimates.
+        assert counts[topics.DIAGNOSTICS.name.lstrip('/')] > 1
+        assert counts[topics.PARAMETER_ESTIMATES.name] > 1
+        assert mine == theirs, name
+        assert_same_flight(by_kernel, by_objects)
+        assert trial(by_kernel).source == str(by_kernel.bag)

@@ -14,8 +14,10 @@ actuator limits (seed Assumption 2). The rules in full: doc/controller.md, secti
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
+from typing import Protocol
 
 from larc_common import kernels
 from larc_common.frames import Vector3
@@ -96,6 +98,16 @@ def clip_command(t1: float, t2: float, t3: float, limits: Vector3
     c2 = l2 if t2 > l2 else -l2 if t2 < -l2 else t2
     c3 = l3 if t3 > l3 else -l3 if t3 < -l3 else t3
     return c1, c2, c3, c1 != t1, c2 != t2, c3 != t3
+
+
+class ControllerStatus(Protocol):
+    """What a controller's status messages read of it (:mod:`larc_dynamics_ctrl.messages`)."""
+
+    def estimates(self) -> tuple[float, ...]:
+        """Return the law's estimates."""
+
+    def diagnostic_values(self, t: float) -> list[tuple[str, str]]:
+        """Return the key-value pairs of the status at ``t`` [s]."""
 
 
 class DynamicController:
@@ -255,17 +267,14 @@ class DynamicController:
             return output
         c1, c2, c3, s1, s2, s3 = clip_command(t1, t2, t3, self._limits)
         self.law.applied(c1, c2, c3, s1, s2, s3)
-        saturated = (s1, s2, s3)
         if s1 or s2 or s3:
             counts = self.saturation_counts
             counts[0] += s1
             counts[1] += s2
             counts[2] += s3
-            level = WARN
-        else:
-            level = WARN if no_feedforward else OK
-        output = ControlOutput(t_odom, WrenchCommand(c1, c2, c3), saturated, True, level,
-                               _MESSAGES[s1, s2, s3, no_feedforward])
+        level, message = active_status(s1, s2, s3, no_feedforward)
+        output = ControlOutput(t_odom, WrenchCommand(c1, c2, c3), (s1, s2, s3), True, level,
+                               message)
         self.last_output = output
         return output
 
@@ -299,25 +308,44 @@ class DynamicController:
 
     def diagnostic_values(self, t: float) -> list[tuple[str, str]]:
         """Key-value pairs for the diagnostic status at time ``t`` [s]."""
-        newest = max(self._newest, t)
-
-        def age(stamp: float) -> str:
-            return 'never' if math.isnan(stamp) else f'{newest - stamp:.3f}'
-        values = [('controller_type', self.controller_type),
-                  ('odometry_age_s', age(self._t_odom)),
-                  ('velocity_setpoint_age_s', age(self._t_sp)),
-                  ('acceleration_setpoint_age_s', age(self._t_acc)),
-                  ('stale_timeout_s', f'{self.stale_timeout:g}')]
-        values += [(f'saturated_steps_{name}', str(count))
-                   for name, count in zip(_ACTUATORS, self.saturation_counts, strict=True)]
-        values += [('zero_wrench_steps', str(self.fault_steps)),
-                   ('time_jump_resets', str(self.resets))]
         output = self.last_output
-        if output is not None:
-            values += [(name, f'{value:.6g}') for name, value in zip(
-                _ACTUATORS, (output.command.tau1, output.command.tau2, output.command.tau3),
-                strict=True)]
-        return values
+        return diagnostic_values(
+            self.controller_type, max(self._newest, t), self._t_odom, self._t_sp, self._t_acc,
+            self.stale_timeout, self.saturation_counts, self.fault_steps, self.resets,
+            None if output is None else output.command)
+
+
+def diagnostic_values(controller_type: str, newest: float, t_odom: float, t_sp: float,
+                      t_acc: float, stale_timeout: float, saturation_counts: Sequence[int],
+                      fault_steps: int, resets: int, command: WrenchCommand | None
+                      ) -> list[tuple[str, str]]:
+    """
+    Return :meth:`DynamicController.diagnostic_values` of a controller in this state.
+
+    ``newest``: the newest time seen, the status's included [s]; ``t_odom``, ``t_sp`` and
+    ``t_acc``: the inputs' stamps (NaN: never); ``command``: the last output's, or None.
+    """
+    def age(stamp: float) -> str:
+        return 'never' if math.isnan(stamp) else f'{newest - stamp:.3f}'
+    values = [('controller_type', controller_type),
+              ('odometry_age_s', age(t_odom)),
+              ('velocity_setpoint_age_s', age(t_sp)),
+              ('acceleration_setpoint_age_s', age(t_acc)),
+              ('stale_timeout_s', f'{stale_timeout:g}')]
+    values += [(f'saturated_steps_{name}', str(count))
+               for name, count in zip(_ACTUATORS, saturation_counts, strict=True)]
+    values += [('zero_wrench_steps', str(fault_steps)),
+               ('time_jump_resets', str(resets))]
+    if command is not None:
+        values += [(name, f'{value:.6g}') for name, value in zip(
+            _ACTUATORS, (command.tau1, command.tau2, command.tau3), strict=True)]
+    return values
+
+
+def active_status(s1: bool, s2: bool, s3: bool, no_feedforward: bool) -> tuple[int, str]:
+    """Return the level and message of a step the law commanded, by its saturation flags."""
+    level = WARN if s1 or s2 or s3 or no_feedforward else OK
+    return level, _MESSAGES[s1, s2, s3, no_feedforward]
 
 
 class DiagnosticThrottle:

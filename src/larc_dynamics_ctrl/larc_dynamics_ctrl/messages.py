@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from larc_common import conversions as cv
-from larc_dynamics_ctrl.controller import ControlOutput, DynamicController, LEVEL_NAMES
+from larc_dynamics_ctrl.controller import ControllerStatus, ControlOutput, LEVEL_NAMES
 
 STATUS_NAME = 'larc_controller: velocity control'
 """Name of the controller's diagnostic status (``node: task``, as diagnostic_updater does)."""
@@ -30,7 +30,7 @@ def diagnostic_level(types: cv.MessageTypes, level: int) -> Any:
     return getattr(types.DiagnosticStatus, LEVEL_NAMES[level])
 
 
-def diagnostics_msg(types: cv.MessageTypes, t: float, controller: DynamicController,
+def diagnostics_msg(types: cv.MessageTypes, t: float, controller: ControllerStatus,
                     output: ControlOutput) -> Any:
     """Build the ``DiagnosticArray`` reporting ``output`` of ``controller`` at ``t`` [s]."""
     values = [types.KeyValue(key=key, value=value)

@@ -21,7 +21,7 @@ with its trial time.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 from larc_common import cdr, frames
 from larc_common import conversions as cv
@@ -120,6 +120,24 @@ class ReferenceWriter:
     def encode_stamp(self, sec: int, nanosec: int, sample: ReferenceSample) -> bytes:
         """Return :meth:`encode`'s bytes for the stamp ``(sec, nanosec)``."""
         return self._encoder.encode_stamp(sec, nanosec, *reference_fields(sample), sample.t)
+
+    def encode_fields_stamp(self, sec: int, nanosec: int, fields: ReferenceFields) -> bytes:
+        """Return :meth:`encode_stamp`'s bytes for a sample's fields, already computed."""
+        return self._encoder.encode_stamp(sec, nanosec, fields.transform, fields.velocity,
+                                          fields.acceleration, fields.t)
+
+
+class ReferenceFields(NamedTuple):
+    """
+    What ``auv/reference`` carries of a sample (:func:`reference_fields`), and its time.
+
+    Computed for many samples at once on lanes, it spares a recorder one sample a step.
+    """
+
+    transform: tuple[float, ...]
+    velocity: tuple[float, ...]
+    acceleration: tuple[float, ...]
+    t: float
 
 
 def sample_from_reference_cdr(data: bytes) -> tuple[int, float, ReferenceSample]:
