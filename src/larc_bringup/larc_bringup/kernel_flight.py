@@ -1,23 +1,26 @@
 """
-A campaign's flight as one kernel: the lockstep runner's loop over the cores' own helpers.
+A flight as one kernel: the lockstep runner's loop over the cores' own functions.
 
 :func:`larc_bringup.lockstep_runner.run_trial` flies every step through the objects of the
-stack (the plant, the noise, guidance, the controller), as the nodes do. A Monte Carlo
-flight has no bag, no faults and no progress to report, and flies ARC or RC: its steps
-all take the controller's usual path. :func:`fly` flies such a flight as one loop over the
-functions those objects call (:mod:`larc_common.kernels` helpers and entries: the plant's
-RK4, the disturbance, the noise, the odometry's quaternion round trip, FFC-LOS, the
-command filter, the estimator, the ARC law and its bound, the clip), carrying their state
-from step to step in tuples; compiled (``kernels.use('compiled')``) the whole flight runs in
-numba. No law has a second copy here: what this loop writes itself is the order of the
-calls, the controller's checks of its usual path and the plant's command queue, each as
-the objects do them.
+stack (the plant, the noise, guidance, the controller), as the nodes do. A flight without
+odometry faults or a progress callback, flying ARC or RC without a latency predictor (every
+Monte Carlo flight of ARC and LARC), takes the controller's usual path at every step.
+:func:`fly` flies such a flight as one loop over the functions those objects call
+(:mod:`larc_common.kernels` helpers and entries: the plant's RK4, the disturbance, the
+noise, the odometry's quaternion round trip, FFC-LOS, the command filter, the profile, the
+estimator, the ARC law and its bound, the clip), carrying their state from step to step in
+tuples and writing each step's values into arrays; compiled (``kernels.use('compiled')``)
+the whole flight runs in numba. No law has a second copy here: what this loop writes
+itself is the order of the calls, the controller's checks of its usual path and the
+plant's command queue, each as the objects do them. With ``record`` it also keeps what the
+bag's messages carry, which the runner writes through the same recorder.
 
 A step the objects would take off the usual path (an input missing, stale or not finite,
 odometry going back in time, a law's non-finite command, a state leaving the model's
 domain) ends the loop: :func:`fly` returns None and the caller flies the trial again
 through the objects, which handle that step (and raise their errors) as always. Tested bit
-for bit against the objects on both backends (``test_kernel_flight.py``).
+for bit, and byte for byte for the bag, against the objects on both backends
+(``test_kernel_flight.py``).
 """
 
 from __future__ import annotations

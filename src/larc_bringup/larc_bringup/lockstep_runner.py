@@ -12,7 +12,8 @@ much faster than real time, and flies the lockstep graph's trajectory bit for bi
 ``collect=True`` it also keeps, in memory, the trial the learner would read from that bag
 (:class:`TrialCollector`), so a campaign learns without bags on disk. The references are
 functions of the route and the stamp alone, computed once per process for all the flights on
-one route (:class:`RouteReferences`).
+one route (:class:`RouteReferences`). With the compiled kernels a trial without faults
+flies as one kernel (:mod:`larc_bringup.kernel_flight`), with the same numbers and bag.
 """
 
 from __future__ import annotations
@@ -124,11 +125,12 @@ def run_trial(settings: TrialSettings,
     ``collect`` keeps the trial the learner would read from the bag (``TrialResult.trial``),
     with a bag or without one (``settings.bag`` None: nothing is written).
 
-    ``loop``: ``auto`` flies a trial without bag, faults or ``progress`` whose controller
+    ``loop``: ``auto`` flies a trial without faults or ``progress`` whose controller
     :func:`larc_bringup.kernel_flight.supports` as one kernel when the kernels are compiled
-    (the same numbers, 5x faster), any other through the objects; ``objects`` flies every
-    trial through the objects; ``kernel`` flies such a trial as the kernel on either backend
-    and refuses (ValueError) a controller the kernel does not fly.
+    (the same numbers and bag; a 600 s flight 0.13 s instead of 2.1 s), any other through
+    the objects; ``objects`` flies every trial through the objects; ``kernel`` flies such a
+    trial as the kernel on either backend and refuses (ValueError) a controller the kernel
+    does not fly.
 
     Raises
     ------
