@@ -145,7 +145,8 @@ def run_trial(settings: TrialSettings,
 
     """
     if loop not in LOOPS:
-        raise ValueError(f'unknown loop {loop!r}: use one of {", ".join(LOOPS)}')
+        choices = ', '.join(LOOPS)
+        raise ValueError(f'unknown loop {loop!r}: use one of {choices}')
     inputs = load_trial_inputs(settings)
     sim = inputs.sim
     trajectory = inputs.trajectory
