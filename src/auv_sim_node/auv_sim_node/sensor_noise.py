@@ -144,8 +144,8 @@ class GaussianStream:
         """
         Return the next ``count`` (>= 0) values of the stream as an array.
 
-        The values that calls of :meth:`take` for fewer than :attr:`BLOCK` values each,
-        summing to ``count``, would return: the stream is refilled with the same blocks.
+        The values that calls of :meth:`take` summing to ``count`` would return: the
+        stream is refilled with the same blocks.
         """
         if count < 0:
             raise ValueError(f'cannot take {count} values of a stream: count must be >= 0')

@@ -4,16 +4,22 @@ A flight as one kernel: the lockstep runner's loop over the cores' own functions
 :func:`larc_bringup.lockstep_runner.run_trial` flies every step through the objects of the
 stack (the plant, the noise, guidance, the controller), as the nodes do. A flight without
 odometry faults or a progress callback, flying ARC or RC without a latency predictor (every
-Monte Carlo flight of ARC and LARC), takes the controller's usual path at every step.
-:func:`fly` flies such a flight as one loop over the functions those objects call
-(:mod:`larc_common.kernels` helpers and entries: the plant's RK4, the disturbance, the
-noise, the odometry's quaternion round trip, FFC-LOS, the command filter, the profile, the
-estimator, the ARC law and its bound, the clip), carrying their state from step to step in
-tuples and writing each step's values into arrays; compiled (``kernels.use('compiled')``)
-the whole flight runs in numba. No law has a second copy here: what this loop writes
-itself is the order of the calls, the controller's checks of its usual path and the
-plant's command queue, each as the objects do them. With ``record`` it also keeps what the
-bag's messages carry, which the runner writes through the same recorder.
+Monte Carlo flight of ARC, LARC and RC unless ``--latency-known``), takes the controller's
+usual path at every step. :func:`fly` flies such a flight as one loop over the functions
+those objects call (:mod:`larc_common.kernels` helpers and entries: the plant's RK4, the
+disturbance, the noise, the odometry's quaternion round trip, FFC-LOS, the command filter,
+the profile, the estimator, the ARC law and its bound, the clip), carrying their state from
+step to step in tuples and writing each step's values into arrays; compiled
+(``kernels.use('compiled')``) the whole flight runs in numba. With ``record`` it also keeps
+what the bag's messages carry, which the runner writes through the same recorder.
+
+No law has a second copy here. What this loop writes itself, as the objects do it, is the
+glue between those functions: the order of the calls; the controller's checks of its usual
+path, its step interval (clamped at zero) and whether the feedforward is fresh; the
+estimator's start at the first sample and its skip of a step of zero length; the bound's
+rate ``gamma_p dt``; and the plant's command queue. A change to that glue in
+``DynamicController.step``, ``AdaptiveRobustLaw`` or ``ParameterEstimator.update`` must be
+made here too: the tests fly both and compare every bit.
 
 A step the objects would take off the usual path (an input missing, stale or not finite,
 odometry going back in time, a law's non-finite command, a state leaving the model's
@@ -62,6 +68,8 @@ class KernelFlight:
         Per step, ``eta_ILC`` guidance applied [m], shape (steps + 1, 3).
     saturated_steps
         Steps in which each actuator's command was clipped.
+    recorded
+        With ``record``, what the flight's messages carry besides those; else None.
 
     """
 
@@ -252,7 +260,7 @@ def _fly(steps: int, times: Any, odometry_t: Any, step_t: Any, refs: Any,
     a_f, m11, m55, m66, e_wb, e_bg = filters
     # The plant: its applied output and the FIFO of commands in flight (zero at first).
     applied = (0.0, 0.0, 0.0)
-    queue = np.zeros((delay + 1, 3))
+    queue = np.zeros((delay if delay > 0 else 1, 3))
     head = 0
     # Guidance: the command filters and the newest trial time.
     g_last = math.nan

@@ -12,8 +12,9 @@ much faster than real time, and flies the lockstep graph's trajectory bit for bi
 ``collect=True`` it also keeps, in memory, the trial the learner would read from that bag
 (:class:`TrialCollector`), so a campaign learns without bags on disk. The references are
 functions of the route and the stamp alone, computed once per process for all the flights on
-one route (:class:`RouteReferences`). With the compiled kernels a trial without faults
-flies as one kernel (:mod:`larc_bringup.kernel_flight`), with the same numbers and bag.
+one route (:class:`RouteReferences`). With the compiled kernels a trial without odometry
+faults or a progress callback, of ARC or RC without a latency predictor, flies as one kernel
+(:mod:`larc_bringup.kernel_flight`), with the same numbers and bag.
 """
 
 from __future__ import annotations
@@ -92,6 +93,9 @@ class TrialResult:
     trial
         With ``collect``: the trial as :func:`ilc_learner.trial.read_trial` reads it from
         this run's bag (with ``duration`` the route's), built in memory; else None.
+    loop
+        What flew it: ``kernel`` (:mod:`larc_bringup.kernel_flight`) or ``objects`` (also
+        when the kernel left its usual path and the objects flew the trial again).
 
     """
 
@@ -104,6 +108,7 @@ class TrialResult:
     saturated_steps: tuple[int, int, int]
     faults: FaultCounts | None = None
     trial: Trial | None = None
+    loop: str = 'objects'
 
     @property
     def real_time_factor(self) -> float:
@@ -129,8 +134,8 @@ def run_trial(settings: TrialSettings,
     :func:`larc_bringup.kernel_flight.supports` as one kernel when the kernels are compiled
     (the same numbers and bag; a 600 s flight 0.13 s instead of 2.1 s), any other through
     the objects; ``objects`` flies every trial through the objects; ``kernel`` flies such a
-    trial as the kernel on either backend and refuses (ValueError) a controller the kernel
-    does not fly.
+    trial as the kernel on either backend and refuses (ValueError, before anything is
+    written) any other. ``TrialResult.loop`` says which flew it.
 
     Raises
     ------
@@ -158,6 +163,18 @@ def run_trial(settings: TrialSettings,
     plant = build_plant(sim)
     noise = build_noise(sim)
     faults = build_faults(sim)
+    # Which loop flies it, decided before anything is written.
+    why_not = kernel_flight.supports(controller)
+    if why_not is None and faults is not None:
+        why_not = 'odometry faults are flown through the objects'
+    if why_not is None and progress is not None:
+        why_not = "a progress callback is called from the objects' loop"
+    if loop == 'kernel' and why_not is not None:
+        raise ValueError(f'loop=kernel: {why_not}; fly it with loop=auto or objects')
+    # Interpreted, the kernel's loop costs more than the objects' (arrays read element by
+    # element): auto takes it only compiled.
+    use_kernel = why_not is None and (
+        loop == 'kernel' or (loop == 'auto' and kernels.backend() == 'compiled'))
     command = ZERO_COMMAND  # the simulator's hold, before the first command
     dt = sim.dt
     steps = round(trajectory.duration / dt)
@@ -182,19 +199,18 @@ def run_trial(settings: TrialSettings,
             diagnostics_period=inputs.controller.diagnostics_period, noise_variances=variances,
             custom_data=latency_custom_data(sim))
     collector = TrialCollector(references) if collect else None
-    if loop == 'kernel' and kernel_flight.supports(controller) is not None:
-        raise ValueError(f'loop=kernel: {kernel_flight.supports(controller)}')
-    # Interpreted, the kernel's loop costs more than the objects' (arrays read element by
-    # element): auto takes it only compiled.
-    wanted = loop == 'kernel' or (loop == 'auto' and kernels.backend() == 'compiled')
-    if wanted and faults is None and progress is None \
-            and kernel_flight.supports(controller) is None:
+    if use_kernel:
         odometry_t: np.ndarray = seconds_from_sec_nanosec(  # type: ignore[assignment]
             ns // NS_PER_S, ns % NS_PER_S, LANES)
         received_lanes = references.received_lanes(stamps)
-        flown = kernel_flight.fly(
-            plant, noise, guidance, controller, steps, odometry_t, ns * 1e-9,
-            kernel_flight.reference_rows(received_lanes), record=recorder is not None)
+        try:
+            flown = kernel_flight.fly(
+                plant, noise, guidance, controller, steps, odometry_t, ns * 1e-9,
+                kernel_flight.reference_rows(received_lanes), record=recorder is not None)
+        except BaseException:
+            if recorder is not None:
+                recorder.abort()
+            raise
         if flown is not None:
             written = None
             if recorder is not None:
@@ -217,7 +233,8 @@ def run_trial(settings: TrialSettings,
             return TrialResult(bag=written, steps=steps, simulated_s=trajectory.duration,
                                wall_s=time.perf_counter() - start, record_s=record_s,
                                messages=0 if recorder is None else recorder.message_count,
-                               saturated_steps=flown.saturated_steps, trial=trial)
+                               saturated_steps=flown.saturated_steps, trial=trial,
+                               loop='kernel')
         # A step off the usual path: the objects fly the trial from its start, and handle
         # that step as always (the noise drawn again from its seed).
         noise = build_noise(sim)

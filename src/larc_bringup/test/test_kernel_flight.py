@@ -11,7 +11,6 @@ from dataclasses import replace
 from pathlib import Path
 import shutil
 
-from auv_sim_node import plant as plant_module
 from auv_sim_node.config import build_noise, build_plant
 from auv_sim_node.plant import PlantError
 from ilc_learner.learning import learn_from_trial
@@ -77,6 +76,8 @@ def trial(result: TrialResult) -> Trial:
 
 
 def assert_same_flight(mine: TrialResult, theirs: TrialResult) -> None:
+    """Assert that the kernel flew ``mine``, the objects ``theirs``, with the same numbers."""
+    assert (mine.loop, theirs.loop) == ('kernel', 'objects')
     assert mine.saturated_steps == theirs.saturated_steps
     assert mine.steps == theirs.steps
     for name in ARRAYS:
@@ -98,6 +99,19 @@ def objects(configs: dict[str, Path]) -> dict[str, TrialResult]:
     return {'arc': arc, 'larc': larc, 'rc': rc, 'profile': profile}
 
 
+# What the campaign's draws reach besides the settings above: no delay and no lag (the
+# plant acting on this step's command), one step of delay, no noise at all, and a
+# disturbance that starts during the route or after it.
+VARIANTS: dict[str, dict[str, object]] = {
+    'delay 0, no lag, disturbance from 12 s': {
+        'command_delay_steps': 0, 'actuator_time_constant': 0.0,
+        'sim_overrides': {'disturbance.onset': 12.0}},
+    'delay 1, lag 0.1 s, no noise, no disturbance on the route': {
+        'command_delay_steps': 1, 'actuator_time_constant': 0.1,
+        'sim_config': CONFIG / 'auv_sim.yaml'},
+}
+
+
 @pytest.mark.parametrize('backend', BACKENDS)
 def test_the_kernel_flies_arc_larc_and_rc_as_the_objects_do(
         configs: dict[str, Path], objects: dict, backend: str) -> None:
@@ -111,10 +125,34 @@ def test_the_kernel_flies_arc_larc_and_rc_as_the_objects_do(
     # Without collecting, the same flight and nothing kept.
     bare = run_trial(settings(configs), loop='kernel')
     assert bare.trial is None and bare.saturated_steps == objects['arc'].saturated_steps
+    assert bare.loop == 'kernel'
+    # auto: the kernel when compiled, the objects interpreted.
+    assert run_trial(settings(configs)).loop == ('kernel' if backend == 'compiled'
+                                                 else 'objects')
 
 
+@pytest.mark.parametrize('backend', BACKENDS)
+@pytest.mark.parametrize('variant', VARIANTS)
+def test_the_kernel_flies_the_draws_other_latencies_seas_and_sensors(
+        configs: dict[str, Path], objects: dict, backend: str, variant: str) -> None:
+    options = VARIANTS[variant]
+    kernels.use(backend)
+    profile: FeedforwardProfile = objects['profile']
+    # A profile over the first half of the route only: zero past its end.
+    short = FeedforwardProfile(profile.times[:1500], profile.offsets[:1500], profile.metadata)
+    for flight in ({}, {'profile': short}, {'controller_type': 'rc'}):
+        by_objects = run_trial(settings(configs, **options, **flight), collect=True,
+                               loop='objects')
+        assert_same_flight(run_trial(settings(configs, **options, **flight), collect=True,
+                                     loop='kernel'), by_objects)
+    inputs = load_trial_inputs(settings(configs, **options))
+    assert inputs.sim.command_delay_steps == options['command_delay_steps']
+
+
+@pytest.mark.parametrize('backend', BACKENDS)
 def test_a_profile_on_a_grid_not_uniform_is_looked_up_as_the_object_does(
-        configs: dict[str, Path], objects: dict) -> None:
+        configs: dict[str, Path], objects: dict, backend: str) -> None:
+    kernels.use(backend)
     learned: FeedforwardProfile = objects['profile']
     times = learned.times.copy()
     times[1::2] += 0.003  # not uniform: bisection, not division
@@ -125,52 +163,64 @@ def test_a_profile_on_a_grid_not_uniform_is_looked_up_as_the_object_does(
                                  loop='kernel'), by_objects)
 
 
-def test_auto_flies_the_kernel_only_compiled(configs: dict[str, Path], objects: dict,
-                                             monkeypatch: pytest.MonkeyPatch) -> None:
-    calls = []
-    fly = kernel_flight.fly
-    monkeypatch.setattr(kernel_flight, 'fly', lambda *a, **kw: calls.append(1) or fly(*a, **kw))
-    assert_same_flight(run_trial(settings(configs), collect=True), objects['arc'])
-    assert not calls  # interpreted: the objects
-    run_trial(settings(configs), collect=True, loop='kernel')
-    assert calls == [1]
-
-
+@pytest.mark.parametrize('backend', BACKENDS)
 def test_a_flight_off_the_usual_path_is_flown_again_by_the_objects(
-        configs: dict[str, Path], monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
-    # A vehicle that leaves the model's domain 2 m from the cage's axis: the kernel stops at
-    # that step, and the objects fly the trial again and raise what they always raise.
-    in_domain = plant_module.in_domain
-    monkeypatch.setattr(plant_module, 'in_domain',
-                        lambda x: x[0] ** 2 + x[1] ** 2 < 4.0 and in_domain(x))
+        configs: dict[str, Path], monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+        backend: str) -> None:
+    # A pitch disturbance no vehicle holds: the state leaves the model's domain, the kernel
+    # stops at that step, and the objects fly the trial again and raise what they raise.
+    kernels.use(backend)
     returned = []
     fly = kernel_flight.fly
-    monkeypatch.setattr(kernel_flight, 'fly', lambda *a, **kw: returned.append(fly(*a, **kw)))
-    with pytest.raises(PlantError) as by_objects:
-        run_trial(settings(configs), collect=True, loop='objects')
-    with pytest.raises(PlantError) as by_kernel:
-        run_trial(settings(configs), collect=True, loop='kernel')
-    assert returned == [None]
-    assert str(by_kernel.value) == str(by_objects.value)
-    assert 'left the model domain' in str(by_kernel.value)
+    monkeypatch.setattr(kernel_flight, 'fly',
+                        lambda *a, **kw: returned.append(fly(*a, **kw)) or returned[-1])
+    wild = {'sim_overrides': {'disturbance.onset': 2.0,
+                              'disturbance.pitch.amplitudes': [60.0, 0.2]}}
+    for controller in ('arc', 'rc'):
+        with pytest.raises(PlantError) as by_objects:
+            run_trial(settings(configs, controller_type=controller, **wild), collect=True,
+                      loop='objects')
+        with pytest.raises(PlantError) as by_kernel:
+            run_trial(settings(configs, controller_type=controller, **wild), collect=True,
+                      loop='kernel')
+        assert returned[-1] is None
+        assert str(by_kernel.value) == str(by_objects.value)
+        assert 'left the model domain' in str(by_kernel.value)
     # With a bag: the objects record the steps and remove the partial bag, as always.
     bag = tmp_path / 'arc'
     with pytest.raises(PlantError, match='left the model domain'):
-        run_trial(settings(configs, bag=bag), loop='kernel')
-    assert returned == [None, None] and not bag.exists()
+        run_trial(settings(configs, bag=bag, **wild), loop='kernel')
+    assert len(returned) == 3 and returned[-1] is None
+    assert list(tmp_path.iterdir()) == []
 
 
-def test_the_kernel_flies_only_what_it_supports(configs: dict[str, Path],
-                                                objects: dict) -> None:
+def test_the_kernel_flies_only_what_it_supports_and_refuses_before_writing(
+        configs: dict[str, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     inputs = load_trial_inputs(settings(configs, controller_type='pid'))
     pid = controller_from_config(inputs.controller)
     assert 'PID' in kernel_flight.supports(pid)
+    bag = tmp_path / 'bag'
     with pytest.raises(ValueError, match='loop=kernel: the PID law'):
-        run_trial(settings(configs, controller_type='pid'), collect=True, loop='kernel')
+        run_trial(settings(configs, controller_type='pid', bag=bag), loop='kernel')
     known = load_trial_inputs(settings(configs, latency_known=True))
     assert 'predictor' in kernel_flight.supports(controller_from_config(known.controller))
+    with pytest.raises(ValueError, match='loop=kernel: odometry faults'):
+        run_trial(settings(configs, bag=bag, sim_overrides={'faults.drop': 0.1}),
+                  loop='kernel')
+    with pytest.raises(ValueError, match='loop=kernel: a progress callback'):
+        run_trial(settings(configs, bag=bag), lambda t, duration: None, loop='kernel')
     with pytest.raises(ValueError, match="unknown loop 'fast'"):
         run_trial(settings(configs), loop='fast')
+    assert list(tmp_path.iterdir()) == []  # nothing written, not even a partial bag
+    # The kernel interrupted (numba compiling, a ^C): the partial bag goes.
+
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise RuntimeError('interrupted')
+    monkeypatch.setattr(kernel_flight, 'fly', interrupted)
+    with pytest.raises(RuntimeError, match='interrupted'):
+        run_trial(settings(configs, bag=bag), loop='kernel')
+    assert list(tmp_path.iterdir()) == []
+    monkeypatch.undo()
     # An object already used is refused, not flown from where it stands.
     inputs = load_trial_inputs(settings(configs))
     plant = build_plant(inputs.sim)

@@ -247,8 +247,9 @@ def check(samples: int = 20000) -> str | None:
     """
     Compare the compiled math with ``math``'s; None if it gives the same values.
 
-    The compiled :func:`hypot` and :func:`remainder`, and numba's ``atan``, ``atan2`` and
-    ``log`` (which the kernels and the compiled lanes of :mod:`larc_common.lanes` call).
+    The compiled :func:`hypot` and :func:`remainder`, and numba's ``atan``, ``atan2``,
+    ``log`` and ``exp`` (which the kernels and the compiled lanes of :mod:`larc_common.lanes`
+    call).
     ``samples`` draws per arity, of mixed magnitudes, signed zeros, subnormals, inf and NaN,
     and ties of ``remainder``; returns the first difference, in one line, otherwise.
     """
@@ -277,8 +278,10 @@ def check(samples: int = 20000) -> str | None:
                 out[i] = math.atan(a)
             elif arity == -2:
                 out[i] = math.atan2(a, b)
-            else:
+            elif arity == -3:
                 out[i] = math.log(abs(a)) if abs(a) > 0.0 else math.nan
+            else:
+                out[i] = math.exp(a) if a < 709.0 else math.nan
         return out
 
     rng = random.Random(20261217)
@@ -312,20 +315,25 @@ def check(samples: int = 20000) -> str | None:
                              (-1, lambda r: math.atan(r[0])),
                              (-2, lambda r: math.atan2(r[0], r[1])),
                              (-3, lambda r: math.log(abs(r[0])) if abs(r[0]) > 0.0
-                              else math.nan)):
+                              else math.nan),
+                             # Below exp's overflow, where math raises.
+                             (-4, lambda r: math.exp(r[0]) if r[0] < 709.0 else math.nan)):
         got = compiled(values, arity).tolist()
         for row, value in zip(rows, got, strict=True):
             want = reference(row)
             if not (value == want or (value != value and want != want)) or \
                     math.copysign(1.0, value) != math.copysign(1.0, want):
-                name = _CHECKED[arity]
-                return (f'compiled {name} gives {value!r} for {row[:max(arity, 2)]!r}, '
+                name, count = _CHECKED[arity]
+                arguments = [abs(row[0])] if arity == -3 else row[:count]
+                return (f'compiled {name} gives {value!r} for {arguments!r}, '
                         f'this Python {want!r}')
     return None
 
 
-_CHECKED = {2: 'hypot of 2', 3: 'hypot of 3', 4: 'hypot of 4', 0: 'remainder', -1: 'atan',
-            -2: 'atan2', -3: 'log'}
+_CHECKED = {2: ('hypot of 2', 2), 3: ('hypot of 3', 3), 4: ('hypot of 4', 4),
+            0: ('remainder', 2), -1: ('atan', 1), -2: ('atan2', 2), -3: ('log', 1),
+            -4: ('exp', 1)}
+"""What check() compares, by its code: the name and the arguments a row gives it."""
 
 
 def _remainder_or_nan(row: list[float]) -> float:

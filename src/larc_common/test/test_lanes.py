@@ -143,3 +143,31 @@ def test_each_applies_the_float_function_in_the_chosen_lanes_only() -> None:
     assert SCALAR.each(frames.wrap_to_pi, 7.0, where=False) == frames.wrap_to_pi(7.0)
     assert SCALAR.not_(True) is False and LANES.not_(chosen).tolist() == [False, True, True,
                                                                           False]
+
+
+@pytest.mark.parametrize('backend', [
+    'interpreted', pytest.param('compiled', marks=pytest.mark.slow)])
+def test_each_lanewise_function_gives_maths_bits_on_either_backend(backend: str) -> None:
+    pytest.importorskip('numba')
+    from larc_common import kernels
+    from larc_common.lanes import wrap_to_pi
+    kernels.use(backend)
+    specials = np.array([0.0, -0.0, math.inf, -math.inf, math.nan, 5e-324, 1e308, -1e308,
+                         math.pi, -math.pi])
+    a, b, c, d = (np.concatenate([specials, RNG.normal(size=20_000)
+                                  * np.exp(RNG.uniform(-30.0, 30.0, 20_000))])
+                  for _ in range(4))
+    positive = np.abs(a) + 1e-300
+    cases = [(LANES.atan, math.atan, (a,)), (LANES.atan2, math.atan2, (a, b)),
+             (LANES.hypot, math.hypot, (a, b)), (LANES.hypot, math.hypot, (a, b, c)),
+             (LANES.hypot, math.hypot, (a, b, c, d)), (LANES.log, math.log, (positive,)),
+             (LANES.wrap, wrap_to_pi, (np.clip(a, -1e300, 1e300) * 1e3,))]
+    for lanes, scalar, arguments in cases:
+        got = lanes(*arguments).tolist()
+        want = [scalar(*v) for v in zip(*(x.tolist() for x in arguments), strict=True)]
+        assert [bits(x) for x in got] == [bits(x) for x in want], (scalar.__name__,
+                                                                   len(arguments))
+    # Shapes are kept, and a log outside its domain raises as math's does.
+    assert LANES.atan2(a[:6].reshape(2, 3), 1.0).shape == (2, 3)
+    with pytest.raises(ValueError, match='math domain error'):
+        LANES.log(np.array([1.0, 0.0]))
