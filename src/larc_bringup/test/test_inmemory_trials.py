@@ -11,7 +11,6 @@ helix), disturbed from t = 0, with odometry noise and a command delay of two ste
 from dataclasses import fields, replace
 from pathlib import Path
 import re
-import shutil
 
 from ilc_learner.learning import learn, learn_from_trial
 from ilc_learner.trial import BagError, read_trial, Trial
@@ -46,6 +45,7 @@ from larc_guidance.trajectory import (
 )
 import numpy as np
 import pytest
+from routes import edited, write_noisy_thirty_second_route
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
 WINDOW = (5.0, 25.0)
@@ -53,33 +53,10 @@ LEARNING = {'gain': DEFAULT_GAIN, 'q_filter': QFilter('unity'), 'dt': 0.01, 'win
 ARRAYS = ('t', 'position', 'reference_position', 'path_error', 'attitude_error', 'feedforward')
 
 
-def edited(text: str, *edits: tuple[str, str]) -> str:
-    for old, new in edits:
-        assert text.count(old) == 1, old
-        text = text.replace(old, new)
-    return text
-
-
 @pytest.fixture(scope='module')
 def configs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """Parameter files of the 30 s route, with sensor noise and the disturbance from t = 0."""
-    base = tmp_path_factory.mktemp('configs')
-    guidance = edited((CONFIG / 'larc_guidance.yaml').read_text(),
-                      ('spiral_duration: 150.0', 'spiral_duration: 10.0'),
-                      ('helix_duration: 450.0', 'helix_duration: 20.0'),
-                      ('depth_span: 19.55', 'depth_span: 0.87'))
-    sim = edited((CONFIG / 'auv_sim.yaml').read_text(), ('onset: 100.0', 'onset: 0.0'),
-                 ('enabled: false', 'enabled: true'), ('seed: 0\n      position_std: 0.0',
-                                                       'seed: 5\n      position_std: 0.02'),
-                 ('attitude_std: 0.0', 'attitude_std: 0.004'),
-                 ('linear_velocity_std: 0.0', 'linear_velocity_std: 0.01'),
-                 ('angular_velocity_std: 0.0', 'angular_velocity_std: 0.004'))
-    paths = {'guidance': base / 'larc_guidance.yaml', 'sim': base / 'auv_sim.yaml',
-             'controller': base / 'larc_dynamics_ctrl.yaml'}
-    paths['guidance'].write_text(guidance)
-    paths['sim'].write_text(sim)
-    shutil.copy(CONFIG / 'larc_dynamics_ctrl.yaml', paths['controller'])
-    return paths
+    return write_noisy_thirty_second_route(tmp_path_factory.mktemp('configs'))
 
 
 def settings(configs: dict[str, Path], **options: object) -> TrialSettings:

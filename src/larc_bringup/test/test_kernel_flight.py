@@ -9,7 +9,6 @@ the loop the campaign's draws reach.
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
-import shutil
 
 from auv_sim_node.config import build_noise, build_plant
 from auv_sim_node.plant import PlantError
@@ -25,39 +24,17 @@ from larc_guidance.ffc_los import FfcLosGuidance
 from larc_guidance.profile import FeedforwardProfile
 import numpy as np
 import pytest
+from routes import write_noisy_thirty_second_route
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
 ARRAYS = ('t', 'position', 'reference_position', 'path_error', 'attitude_error', 'feedforward')
 BACKENDS = ['interpreted', pytest.param('compiled', marks=pytest.mark.slow)]
 
 
-def edited(text: str, *edits: tuple[str, str]) -> str:
-    for old, new in edits:
-        assert text.count(old) == 1, old
-        text = text.replace(old, new)
-    return text
-
-
 @pytest.fixture(scope='module')
 def configs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """Parameter files of the 30 s route, noisy, disturbed from t = 0, started off it."""
-    base = tmp_path_factory.mktemp('configs')
-    guidance = edited((CONFIG / 'larc_guidance.yaml').read_text(),
-                      ('spiral_duration: 150.0', 'spiral_duration: 10.0'),
-                      ('helix_duration: 450.0', 'helix_duration: 20.0'),
-                      ('depth_span: 19.55', 'depth_span: 0.87'))
-    sim = edited((CONFIG / 'auv_sim.yaml').read_text(), ('onset: 100.0', 'onset: 0.0'),
-                 ('enabled: false', 'enabled: true'), ('seed: 0\n      position_std: 0.0',
-                                                       'seed: 5\n      position_std: 0.02'),
-                 ('attitude_std: 0.0', 'attitude_std: 0.004'),
-                 ('linear_velocity_std: 0.0', 'linear_velocity_std: 0.01'),
-                 ('angular_velocity_std: 0.0', 'angular_velocity_std: 0.004'))
-    paths = {'guidance': base / 'larc_guidance.yaml', 'sim': base / 'auv_sim.yaml',
-             'controller': base / 'larc_dynamics_ctrl.yaml'}
-    paths['guidance'].write_text(guidance)
-    paths['sim'].write_text(sim)
-    shutil.copy(CONFIG / 'larc_dynamics_ctrl.yaml', paths['controller'])
-    return paths
+    return write_noisy_thirty_second_route(tmp_path_factory.mktemp('configs'))
 
 
 def settings(configs: dict[str, Path], **options: object) -> TrialSettings:
